@@ -1,0 +1,60 @@
+cmake_minimum_required(VERSION 3.22)
+project(longjump VERSION 0.1.0 LANGUAGES CXX)
+
+# Debian's Simbody 3.7 headers change class layouts under NDEBUG: a translation unit that
+# includes Simbody and is compiled with -DNDEBUG crashes in realizeTopology(). CMake's
+# Release/RelWithDebInfo/MinSizeRel add -DNDEBUG, so we strip it from every configuration
+# and default to an optimised build without it (see DEVELOPERS.md).
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type (NDEBUG is always stripped)" FORCE)
+endif()
+foreach(cfg RELEASE RELWITHDEBINFO MINSIZEREL)
+  string(REPLACE "-DNDEBUG" "" CMAKE_CXX_FLAGS_${cfg} "${CMAKE_CXX_FLAGS_${cfg}}")
+endforeach()
+set(CMAKE_CXX_FLAGS_RELEASE "-O2" CACHE STRING "" FORCE)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(LONGJUMP_WERROR "Treat compiler warnings as errors" OFF)
+option(LONGJUMP_BUILD_TESTS "Build the test suite" ON)
+set(LONGJUMP_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Folder with the external recordings (motion/, c3d/); tests that need it skip where absent")
+
+find_package(Simbody CONFIG REQUIRED)
+find_package(SUNDIALS 6 CONFIG REQUIRED)
+find_package(Eigen3 3.3 CONFIG REQUIRED)
+find_package(tomlplusplus CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json 3 CONFIG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+find_package(Threads REQUIRED)
+
+# One interface target carrying every third-party dependency in the order that matters:
+# libSimTKmath exports old SUNDIALS N_V* symbols, so the SUNDIALS libraries must come first
+# on the link line (and in DT_NEEDED) or CVODES binds to SimTK's copies and crashes.
+add_library(longjump_deps INTERFACE)
+target_link_libraries(longjump_deps INTERFACE
+  SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared
+  SUNDIALS::sunnonlinsolfixedpoint_shared SUNDIALS::sunnonlinsolnewton_shared
+  SUNDIALS::sunlinsoldense_shared SUNDIALS::sunmatrixdense_shared
+  ${Simbody_LIBRARIES}
+  PkgConfig::IPOPT
+  Eigen3::Eigen tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
+  Threads::Threads)
+target_include_directories(longjump_deps SYSTEM INTERFACE ${Simbody_INCLUDE_DIR})
+target_link_options(longjump_deps INTERFACE "-Wl,--no-as-needed")
+
+# Warnings for our own code only.
+add_library(longjump_warnings INTERFACE)
+target_compile_options(longjump_warnings INTERFACE -Wall -Wextra -Wno-unused-parameter
+  $<$<BOOL:${LONGJUMP_WERROR}>:-Werror>)
+
+add_subdirectory(src)
+if(LONGJUMP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

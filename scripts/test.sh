@@ -1,0 +1,6 @@
+#!/usr/bin/env bash
+# Sets up (see setup.sh), builds and runs the whole test suite. This is what CI runs.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh "$@"
+ctest --test-dir build --output-on-failure -j "$(nproc)" --timeout 900

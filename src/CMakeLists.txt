@@ -1,0 +1,20 @@
+# One static library per layer; data flows up and nothing below links anything above.
+# Helper: longjump_add_layer(NAME SOURCES... DEPS ...)
+function(longjump_add_layer name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(longjump_${name} STATIC ${ARG_SOURCES})
+  target_include_directories(longjump_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(longjump_${name} PUBLIC longjump_deps ${ARG_DEPS} PRIVATE longjump_warnings)
+  target_compile_definitions(longjump_${name} PUBLIC
+    LONGJUMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endfunction()
+
+add_subdirectory(common)
+add_subdirectory(model)
+add_subdirectory(dynamics)
+add_subdirectory(muscle)
+add_subdirectory(ocp)
+add_subdirectory(io)
+add_subdirectory(experiments)
+add_subdirectory(analysis)
+add_subdirectory(app)

@@ -1,0 +1,1 @@
+longjump_add_layer(analysis SOURCES layer.cpp DEPS longjump_experiments)

@@ -1,0 +1,3 @@
+longjump_add_layer(common SOURCES error.cpp paths.cpp)
+target_compile_definitions(longjump_common PRIVATE
+  LONGJUMP_SHARED_DATA_DIR="${LONGJUMP_SHARED_DATA}")

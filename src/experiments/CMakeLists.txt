@@ -1,0 +1,1 @@
+longjump_add_layer(experiments SOURCES layer.cpp DEPS longjump_ocp longjump_muscle longjump_dynamics longjump_io)

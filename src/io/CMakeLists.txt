@@ -1,0 +1,1 @@
+longjump_add_layer(io SOURCES layer.cpp DEPS longjump_model)

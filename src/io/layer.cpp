@@ -1,0 +1,1 @@
+// Placeholder translation unit so the layer library exists before its code lands.

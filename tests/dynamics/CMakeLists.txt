@@ -1,0 +1,1 @@
+# tests of the dynamics layer are added here

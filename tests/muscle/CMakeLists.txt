@@ -1,0 +1,1 @@
+# tests of the muscle layer are added here

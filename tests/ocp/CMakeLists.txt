@@ -1,0 +1,1 @@
+# tests of the ocp layer are added here
