@@ -1,0 +1,139 @@
+#pragma once
+// Solves a Problem with Ipopt on its multiple-shooting NLP (transcription.hpp).
+//
+//   ocp::Solver solver(problem, options);
+//   ocp::SolveResult r = solver.solve(guess);   // never throws for a failed solve
+//   r.status, r.iterate (last iterate, also on failure), r.breakdown (per-term objective)
+//
+// Progress: one line per iteration on options.progress (default std::cerr; nullptr: silent),
+// then a summary. A failed, interrupted or non-converged solve returns its last iterate with a
+// clear status; options.checkpointFile is rewritten at every iteration so that a killed run
+// can be resumed (loadIterate + solve).
+#include <atomic>
+#include <filesystem>
+#include <functional>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ocp/iterate.hpp"
+#include "ocp/problem.hpp"
+#include "ocp/transcription.hpp"
+
+namespace longjump::ocp {
+
+enum class HessianApproximation {
+  /// Ipopt's limited-memory quasi-Newton (L-BFGS) on the whole NLP.
+  LimitedMemory,
+  /// Partitioned (per-interval block) damped BFGS updates of the Lagrangian, MUSCOD-II style,
+  /// plus Gauss-Newton blocks for least-squares terms; passed to Ipopt through eval_h.
+  BlockBfgs,
+};
+
+struct IterationInfo {
+  int iteration = 0;
+  double objective = 0;
+  double primalInfeasibility = 0;
+  double dualInfeasibility = 0;
+  double mu = 0;
+  double stepNorm = 0;
+  double alphaPrimal = 0;
+  double alphaDual = 0;
+  int lineSearchTrials = 0;
+  bool restoration = false;
+  double seconds = 0;  ///< since the start of the solve
+};
+
+struct SolverOptions {
+  HessianApproximation hessian = HessianApproximation::BlockBfgs;
+  bool gaussNewton = true;  ///< Gauss-Newton blocks for least-squares terms (BlockBfgs only)
+  int maxIterations = 1000;
+  double tolerance = 1e-6;  ///< Ipopt tol (scaled NLP)
+  double acceptableTolerance = 1e-4;
+  double constraintTolerance = 1e-6;    ///< Ipopt constr_viol_tol (unscaled)
+  int limitedMemoryHistory = 20;        ///< PITFALLS: 20 cut iterations 304 -> 171
+  double maxSeconds = 0;                ///< 0: no limit
+  EvaluationOptions evaluation;         ///< threads, sensitivity method
+  std::ostream* progress = &std::cerr;  ///< one line per iteration; nullptr: silent
+  int ipoptPrintLevel = 0;              ///< Ipopt's own output (stdout), 0: none
+  /// Extra Ipopt options by name, validated by Ipopt (an unknown name is an InputError).
+  std::map<std::string, std::string> ipoptStringOptions;
+  std::map<std::string, double> ipoptNumericOptions;
+  std::map<std::string, int> ipoptIntegerOptions;
+  /// Rewritten (atomically) with the current iterate at every iteration when not empty.
+  std::filesystem::path checkpointFile;
+  /// Called at every iteration; return false to stop (status Interrupted).
+  std::function<bool(const IterationInfo&)> onIteration;
+  /// Polled at every iteration (e.g. set from a SIGINT handler); true stops the solve.
+  const std::atomic<bool>* interrupt = nullptr;
+
+  /// Options with progress output switched off (tests).
+  static SolverOptions quiet();
+};
+
+enum class SolveStatus {
+  Solved,
+  SolvedToAcceptableLevel,
+  MaxIterations,
+  MaxTime,
+  Infeasible,
+  Interrupted,
+  StepFailure,  ///< tiny step, restoration failure, error in step computation
+  EvaluationError,
+  Failed,  ///< any other Ipopt failure
+};
+
+const char* toString(SolveStatus status);
+
+struct TimingBreakdown {
+  double total = 0;
+  double integration = 0;    ///< value-only integrations (line search)
+  double sensitivities = 0;  ///< integrations with sensitivities (Jacobians)
+  double hessian = 0;        ///< block BFGS / Gauss-Newton assembly
+  double ipopt = 0;          ///< the rest: Ipopt's own linear algebra and logic
+};
+
+struct SolveResult {
+  SolveStatus status = SolveStatus::Failed;
+  std::string statusText;  ///< Ipopt's return status name
+  bool success() const {
+    return status == SolveStatus::Solved || status == SolveStatus::SolvedToAcceptableLevel;
+  }
+  Iterate iterate;  ///< the last iterate (also on failure)
+  double objective = 0;
+  std::vector<ObjectiveTermValue> breakdown;
+  int iterations = 0;
+  double primalInfeasibility = 0;  ///< max |constraint violation| (unscaled)
+  double dualInfeasibility = 0;
+  TimingBreakdown timing;
+  EvaluationStats evaluation;
+};
+
+class Solver {
+ public:
+  /// Validates the problem and options (InputError) and builds the NLP.
+  explicit Solver(Problem problem, SolverOptions options = {});
+  ~Solver();
+  Solver(const Solver&) = delete;
+  Solver& operator=(const Solver&) = delete;
+
+  /// Runs Ipopt from the guess (multipliers used as a warm start when present).
+  SolveResult solve(const Iterate& guess);
+
+  MultipleShooting& nlp();
+  const Problem& problem() const;
+  const SolverOptions& options() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Human-readable summary of a result (status, iterations, objective breakdown, timing).
+std::string formatSummary(const SolveResult& result);
+/// JSON summary (no trajectories): status, objective, breakdown, iterations, timing.
+nlohmann::json summaryJson(const SolveResult& result);
+
+}  // namespace longjump::ocp
