@@ -1,1 +1,3 @@
-longjump_add_layer(model SOURCES layer.cpp DEPS longjump_common)
+longjump_add_layer(model
+  SOURCES subject.cpp anthropometry.cpp model_builder.cpp workspace.cpp
+  DEPS longjump_common)

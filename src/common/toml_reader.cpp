@@ -1,0 +1,264 @@
+#include "common/toml_reader.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "common/error.hpp"
+
+namespace longjump {
+
+namespace {
+std::string formatNumber(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+const char* typeName(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::table: return "a table";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a number";
+    case toml::node_type::boolean: return "a boolean";
+    default: return "a date/time";
+  }
+}
+
+size_t editDistance(const std::string& a, const std::string& b) {
+  std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1])});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::optional<double> asNumber(const toml::node& n) {
+  if (auto i = n.as_integer()) return static_cast<double>(i->get());
+  if (auto f = n.as_floating_point()) return f->get();
+  return std::nullopt;
+}
+}  // namespace
+
+std::string closestMatch(const std::string& word, const std::vector<std::string>& candidates) {
+  std::string best;
+  size_t bestDistance = std::max<size_t>(2, word.size() / 3) + 1;
+  for (const auto& c : candidates) {
+    size_t d = editDistance(word, c);
+    if (d < bestDistance) {
+      bestDistance = d;
+      best = c;
+    }
+  }
+  return best;
+}
+
+TomlTable::TomlTable(std::shared_ptr<const toml::table> root, const toml::table* table,
+                     std::string source, std::string prefix)
+    : root_(std::move(root)), table_(table), source_(std::move(source)),
+      prefix_(std::move(prefix)) {}
+
+TomlTable::TomlTable(const TomlTable&) = default;
+TomlTable& TomlTable::operator=(const TomlTable&) = default;
+TomlTable::~TomlTable() = default;
+
+TomlTable TomlTable::parseString(std::string_view text, const std::string& source) {
+  try {
+    auto root = std::make_shared<const toml::table>(toml::parse(text, source));
+    return TomlTable(root, root.get(), source, "");
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    throw InputError(source, "",
+                     "TOML syntax error at line " + std::to_string(b.line) + ", column " +
+                         std::to_string(b.column) + ": " + std::string(e.description()));
+  }
+}
+
+TomlTable TomlTable::parseFile(const std::filesystem::path& file) {
+  if (!std::filesystem::exists(file)) throw InputError(file.string(), "", "no such file");
+  try {
+    auto root = std::make_shared<const toml::table>(toml::parse_file(file.string()));
+    return TomlTable(root, root.get(), file.string(), "");
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    throw InputError(file.string(), "",
+                     "TOML syntax error at line " + std::to_string(b.line) + ", column " +
+                         std::to_string(b.column) + ": " + std::string(e.description()));
+  }
+}
+
+std::string TomlTable::keyPath(const std::string& key) const {
+  return prefix_.empty() ? key : prefix_ + "." + key;
+}
+
+bool TomlTable::has(const std::string& key) const {
+  asked_.insert(key);
+  return table_->contains(key);
+}
+
+std::vector<std::string> TomlTable::keys() const {
+  std::vector<std::string> out;
+  for (const auto& [k, v] : *table_) out.emplace_back(k.str());
+  return out;
+}
+
+void TomlTable::fail(const std::string& key, const std::string& message) const {
+  throw InputError(source_, keyPath(key), message);
+}
+
+const toml::node* TomlTable::find(const std::string& key) const {
+  asked_.insert(key);
+  const toml::node* n = table_->get(key);
+  if (n) read_.insert(key);
+  return n;
+}
+
+const toml::node& TomlTable::require(const std::string& key) const {
+  const toml::node* n = find(key);
+  if (!n) fail(key, "missing (required)");
+  return *n;
+}
+
+double TomlTable::number(const std::string& key) const {
+  const toml::node& n = require(key);
+  auto v = asNumber(n);
+  if (!v) fail(key, std::string("expected a number, got ") + typeName(n));
+  if (!std::isfinite(*v)) fail(key, "expected a finite number, got " + formatNumber(*v));
+  return *v;
+}
+
+std::optional<double> TomlTable::optionalNumber(const std::string& key) const {
+  if (!has(key)) return std::nullopt;
+  return number(key);
+}
+
+double TomlTable::numberOr(const std::string& key, double fallback) const {
+  return has(key) ? number(key) : fallback;
+}
+
+double TomlTable::numberInRange(const std::string& key, double lo, double hi,
+                                const std::string& expected) const {
+  double v = number(key);
+  if (v < lo || v > hi) fail(key, "expected " + expected + ", got " + formatNumber(v));
+  return v;
+}
+
+double TomlTable::positive(const std::string& key) const {
+  double v = number(key);
+  if (!(v > 0)) fail(key, "expected a positive number, got " + formatNumber(v));
+  return v;
+}
+
+bool TomlTable::boolean(const std::string& key) const {
+  const toml::node& n = require(key);
+  if (auto b = n.as_boolean()) return b->get();
+  fail(key, std::string("expected true or false, got ") + typeName(n));
+}
+
+std::optional<bool> TomlTable::optionalBoolean(const std::string& key) const {
+  if (!has(key)) return std::nullopt;
+  return boolean(key);
+}
+
+std::string TomlTable::string(const std::string& key) const {
+  const toml::node& n = require(key);
+  if (auto s = n.as_string()) return s->get();
+  fail(key, std::string("expected a string, got ") + typeName(n));
+}
+
+std::optional<std::string> TomlTable::optionalString(const std::string& key) const {
+  if (!has(key)) return std::nullopt;
+  return string(key);
+}
+
+std::string TomlTable::choice(const std::string& key,
+                              const std::vector<std::string>& allowed) const {
+  std::string v = string(key);
+  if (std::find(allowed.begin(), allowed.end(), v) != allowed.end()) return v;
+  std::string list;
+  for (const auto& a : allowed) list += (list.empty() ? "\"" : ", \"") + a + "\"";
+  fail(key, "expected one of " + list + ", got \"" + v + "\"");
+}
+
+std::vector<double> TomlTable::numbers(const std::string& key) const {
+  const toml::node& n = require(key);
+  const toml::array* a = n.as_array();
+  if (!a) fail(key, std::string("expected an array of numbers, got ") + typeName(n));
+  std::vector<double> out;
+  for (size_t i = 0; i < a->size(); ++i) {
+    auto v = asNumber(*a->get(i));
+    if (!v || !std::isfinite(*v))
+      fail(key, "expected an array of finite numbers, element " + std::to_string(i) +
+                    " is " + typeName(*a->get(i)));
+    out.push_back(*v);
+  }
+  return out;
+}
+
+std::vector<std::string> TomlTable::strings(const std::string& key) const {
+  const toml::node& n = require(key);
+  const toml::array* a = n.as_array();
+  if (!a) fail(key, std::string("expected an array of strings, got ") + typeName(n));
+  std::vector<std::string> out;
+  for (size_t i = 0; i < a->size(); ++i) {
+    auto s = a->get(i)->as_string();
+    if (!s) fail(key, "expected an array of strings, element " + std::to_string(i) + " is " +
+                          typeName(*a->get(i)));
+    out.push_back(s->get());
+  }
+  return out;
+}
+
+Eigen::Vector3d TomlTable::vector3(const std::string& key) const {
+  std::vector<double> v = numbers(key);
+  if (v.size() != 3)
+    fail(key, "expected 3 numbers [x, y, z], got " + std::to_string(v.size()));
+  return Eigen::Vector3d(v[0], v[1], v[2]);
+}
+
+TomlTable TomlTable::table(const std::string& key) const {
+  const toml::node& n = require(key);
+  const toml::table* t = n.as_table();
+  if (!t) fail(key, std::string("expected a table, got ") + typeName(n));
+  return TomlTable(root_, t, source_, keyPath(key));
+}
+
+std::optional<TomlTable> TomlTable::optionalTable(const std::string& key) const {
+  if (!has(key)) return std::nullopt;
+  return table(key);
+}
+
+std::vector<TomlTable> TomlTable::tables(const std::string& key) const {
+  const toml::node& n = require(key);
+  const toml::array* a = n.as_array();
+  if (!a) fail(key, std::string("expected an array of tables, got ") + typeName(n));
+  std::vector<TomlTable> out;
+  for (size_t i = 0; i < a->size(); ++i) {
+    const toml::table* t = a->get(i)->as_table();
+    if (!t) fail(key, "element " + std::to_string(i) + " is not a table");
+    out.push_back(TomlTable(root_, t, source_, keyPath(key) + "[" + std::to_string(i) + "]"));
+  }
+  return out;
+}
+
+void TomlTable::rejectUnknownKeys() const {
+  // Suggestions come from every key an accessor asked for, present or not: that is the
+  // schema of whoever read this table.
+  std::vector<std::string> known(asked_.begin(), asked_.end());
+  for (const auto& [k, v] : *table_) {
+    std::string key(k.str());
+    if (read_.count(key)) continue;
+    std::string suggestion = closestMatch(key, known);
+    fail(key, "unknown key" + (suggestion.empty() ? std::string()
+                                                   : " (did you mean \"" + suggestion + "\"?)"));
+  }
+}
+
+}  // namespace longjump
