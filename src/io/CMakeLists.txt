@@ -1,1 +1,1 @@
-longjump_add_layer(io SOURCES layer.cpp DEPS longjump_model)
+longjump_add_layer(io SOURCES table.cpp DEPS longjump_model longjump_common)

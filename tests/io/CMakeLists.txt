@@ -1,1 +1,3 @@
-# tests of the io layer are added here
+longjump_add_test(test_io
+  SOURCES test_signal.cpp test_spline.cpp test_table.cpp
+  LIBS longjump_io longjump_model longjump_common)
