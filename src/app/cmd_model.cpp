@@ -56,8 +56,8 @@ nlohmann::json modelJson(const Model& m) {
 
 void printModel(const Model& m) {
   const Subject& s = m.subject();
-  std::printf("model %s (%s): %d DOF, %d actuated\n", m.name().c_str(),
-              s.description.c_str(), m.nq(), m.numActuated());
+  std::printf("model %s (%s): %d DOF, %d actuated\n", m.name().c_str(), s.description.c_str(),
+              m.nq(), m.numActuated());
   std::printf("subject: %s, %.0f y, %.3f m, %.2f kg%s\n", toString(s.sex).c_str(), s.age_years,
               s.height_m, s.mass_kg,
               s.hasAmputation()
@@ -78,7 +78,9 @@ void printModel(const Model& m) {
     std::printf("%-3zu %-20s %-15s %-14s (%4.1f,%4.1f,%4.1f) %9.3f %9.3f  %s\n", i, d.name.c_str(),
                 d.joint.c_str(), d.kind == DofKind::Rotational ? "rotation/rad" : "translation/m",
                 d.axis.x(), d.axis.y(), d.axis.z(), d.lower, d.upper,
-                d.actuated ? "torque actuator" : d.passive_spring ? "passive spring-damper" : "-");
+                d.actuated         ? "torque actuator"
+                : d.passive_spring ? "passive spring-damper"
+                                   : "-");
   }
   if (const auto& rsp = m.passiveAnkle())
     std::printf("\nRSP ankle: tau = -%.1f qdot - %.1f (q - %.3f) N m\n", rsp->damping_Nms_per_rad,
@@ -98,8 +100,7 @@ void addModelCommand(CLI::App& app, const GlobalOptions& global) {
   };
   auto opt = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("model", "build a subject's model and describe it");
-  cmd->add_option("subject", opt->subject, "subject name (subjects/NAME.toml) or file")
-      ->required();
+  cmd->add_option("subject", opt->subject, "subject name (subjects/NAME.toml) or file")->required();
   cmd->add_option("--variant", opt->variant, "model variant: 3d (31/30 DOF) or 2d+ (20 DOF)")
       ->check(CLI::IsMember({"3d", "2d+"}));
   cmd->add_flag("--json", opt->json, "print one JSON object instead of text");

@@ -1,9 +1,10 @@
 #include "common/toml_reader.hpp"
 
+#include <toml++/toml.h>
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "common/error.hpp"
 
@@ -18,13 +19,20 @@ std::string formatNumber(double v) {
 
 const char* typeName(const toml::node& n) {
   switch (n.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a number";
-    case toml::node_type::boolean: return "a boolean";
-    default: return "a date/time";
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a number";
+    case toml::node_type::boolean:
+      return "a boolean";
+    default:
+      return "a date/time";
   }
 }
 
@@ -48,10 +56,13 @@ std::optional<double> asNumber(const toml::node& n) {
 }  // namespace
 
 std::string closestMatch(const std::string& word, const std::vector<std::string>& candidates) {
+  // Close in edit distance, or one a prefix of the other ("mass" for "mass_kg").
   std::string best;
   size_t bestDistance = std::max<size_t>(2, word.size() / 3) + 1;
   for (const auto& c : candidates) {
     size_t d = editDistance(word, c);
+    bool prefix = word.size() >= 3 && (c.rfind(word, 0) == 0 || word.rfind(c, 0) == 0);
+    if (prefix) d = std::min<size_t>(d, 1);
     if (d < bestDistance) {
       bestDistance = d;
       best = c;
@@ -62,7 +73,9 @@ std::string closestMatch(const std::string& word, const std::vector<std::string>
 
 TomlTable::TomlTable(std::shared_ptr<const toml::table> root, const toml::table* table,
                      std::string source, std::string prefix)
-    : root_(std::move(root)), table_(table), source_(std::move(source)),
+    : root_(std::move(root)),
+      table_(table),
+      source_(std::move(source)),
       prefix_(std::move(prefix)) {}
 
 TomlTable::TomlTable(const TomlTable&) = default;
@@ -195,8 +208,8 @@ std::vector<double> TomlTable::numbers(const std::string& key) const {
   for (size_t i = 0; i < a->size(); ++i) {
     auto v = asNumber(*a->get(i));
     if (!v || !std::isfinite(*v))
-      fail(key, "expected an array of finite numbers, element " + std::to_string(i) +
-                    " is " + typeName(*a->get(i)));
+      fail(key, "expected an array of finite numbers, element " + std::to_string(i) + " is " +
+                    typeName(*a->get(i)));
     out.push_back(*v);
   }
   return out;
@@ -209,8 +222,9 @@ std::vector<std::string> TomlTable::strings(const std::string& key) const {
   std::vector<std::string> out;
   for (size_t i = 0; i < a->size(); ++i) {
     auto s = a->get(i)->as_string();
-    if (!s) fail(key, "expected an array of strings, element " + std::to_string(i) + " is " +
-                          typeName(*a->get(i)));
+    if (!s)
+      fail(key, "expected an array of strings, element " + std::to_string(i) + " is " +
+                    typeName(*a->get(i)));
     out.push_back(s->get());
   }
   return out;
@@ -218,8 +232,7 @@ std::vector<std::string> TomlTable::strings(const std::string& key) const {
 
 Eigen::Vector3d TomlTable::vector3(const std::string& key) const {
   std::vector<double> v = numbers(key);
-  if (v.size() != 3)
-    fail(key, "expected 3 numbers [x, y, z], got " + std::to_string(v.size()));
+  if (v.size() != 3) fail(key, "expected 3 numbers [x, y, z], got " + std::to_string(v.size()));
   return Eigen::Vector3d(v[0], v[1], v[2]);
 }
 
@@ -256,8 +269,8 @@ void TomlTable::rejectUnknownKeys() const {
     std::string key(k.str());
     if (read_.count(key)) continue;
     std::string suggestion = closestMatch(key, known);
-    fail(key, "unknown key" + (suggestion.empty() ? std::string()
-                                                   : " (did you mean \"" + suggestion + "\"?)"));
+    fail(key, "unknown key" +
+                  (suggestion.empty() ? std::string() : " (did you mean \"" + suggestion + "\"?)"));
   }
 }
 

@@ -64,8 +64,8 @@ class TomlTable {
   ~TomlTable();
 
  private:
-  TomlTable(std::shared_ptr<const toml::table> root, const toml::table* table,
-            std::string source, std::string prefix);
+  TomlTable(std::shared_ptr<const toml::table> root, const toml::table* table, std::string source,
+            std::string prefix);
   const toml::node* find(const std::string& key) const;  // marks the key as read
   const toml::node& require(const std::string& key) const;
 

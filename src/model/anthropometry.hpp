@@ -12,12 +12,12 @@ namespace longjump {
 
 /// One row of de Leva's Table 4 (primary endpoints).
 struct DeLevaSegment {
-  double length_m_ref = 0;   ///< mean length of de Leva's reference subjects
-  double mass_fraction = 0;  ///< of body mass
-  double com_fraction = 0;   ///< CoM from the ORIGIN endpoint, fraction of segment length
-  double r_sagittal = 0;     ///< radius of gyration about the antero-posterior axis / length
-  double r_transverse = 0;   ///< ... about the medio-lateral axis / length
-  double r_longitudinal = 0; ///< ... about the long axis / length
+  double length_m_ref = 0;    ///< mean length of de Leva's reference subjects
+  double mass_fraction = 0;   ///< of body mass
+  double com_fraction = 0;    ///< CoM from the ORIGIN endpoint, fraction of segment length
+  double r_sagittal = 0;      ///< radius of gyration about the antero-posterior axis / length
+  double r_transverse = 0;    ///< ... about the medio-lateral axis / length
+  double r_longitudinal = 0;  ///< ... about the long axis / length
 };
 
 struct BodyProportions {

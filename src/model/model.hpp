@@ -35,20 +35,20 @@ struct SegmentInfo {
 enum class DofKind { Rotational, Translational };
 
 struct DofInfo {
-  std::string name;   ///< "hip_r_flexion", "knee_l", "pelvis_tx", "rsp_ankle", ...
-  std::string joint;  ///< "hip_r", "knee_l", "pelvis", ...
+  std::string name;     ///< "hip_r_flexion", "knee_l", "pelvis_tx", "rsp_ankle", ...
+  std::string joint;    ///< "hip_r", "knee_l", "pelvis", ...
   std::string segment;  ///< the child segment this coordinate moves
   DofKind kind = DofKind::Rotational;
   /// Rotation axis (rotational) or translation direction in the parent segment's frame,
   /// in the reference posture (equal to a world direction there).
   Eigen::Vector3d axis = Eigen::Vector3d::UnitY();
-  bool actuated = false;  ///< carries a joint torque actuator
+  bool actuated = false;        ///< carries a joint torque actuator
   bool passive_spring = false;  ///< the RSP ankle: tau_F = -d qdot - k (q - theta0)
   double lower = 0, upper = 0;  ///< anatomical range (rad or m), used as default bounds
 };
 
 struct PointInfo {
-  std::string name;     ///< "toe_r", "heel_l", "rsp_tip", "hand_r", "head"
+  std::string name;  ///< "toe_r", "heel_l", "rsp_tip", "hand_r", "head"
   std::string segment;
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  ///< in the segment frame
 };

@@ -61,17 +61,28 @@ Matrix3d frameFrom(const Vector3d& a1, const Vector3d& a2) {
 /// not as a joint model. Gimbal middle angles stay clear of their +/-90 deg singularity.
 std::pair<double, double> defaultRange(const std::string& dof) {
   static const std::vector<std::pair<std::string, std::pair<double, double>>> table = {
-      {"pelvis_pitch", {-1.5, 1.5}},     {"pelvis_yaw", {-1.2, 1.2}},
-      {"pelvis_roll", {-1.2, 1.2}},      {"pelvis_tx", {-100.0, 100.0}},
-      {"pelvis_ty", {-5.0, 5.0}},        {"pelvis_tz", {0.0, 3.0}},
-      {"lumbar_flexion", {-0.6, 1.4}},   {"lumbar_bending", {-0.6, 0.6}},
-      {"lumbar_rotation", {-0.8, 0.8}},  {"thoracic", {-0.5, 0.8}},
-      {"neck", {-1.0, 1.0}},             {"shoulder_flexion", {-1.2, 3.2}},
-      {"shoulder_adduction", {-1.4, 0.6}}, {"shoulder_rotation", {-1.6, 1.6}},
-      {"elbow", {-0.1, 2.6}},            {"hip_flexion", {-0.6, 2.3}},
-      {"hip_adduction", {-0.9, 0.6}},    {"hip_rotation", {-0.8, 0.8}},
-      {"knee", {-0.1, 2.6}},             {"ankle_flexion", {-1.0, 0.6}},
-      {"ankle_inversion", {-0.6, 0.6}},  {"rsp_ankle", {-0.6, 0.8}}};
+      {"pelvis_pitch", {-1.5, 1.5}},
+      {"pelvis_yaw", {-1.2, 1.2}},
+      {"pelvis_roll", {-1.2, 1.2}},
+      {"pelvis_tx", {-100.0, 100.0}},
+      {"pelvis_ty", {-5.0, 5.0}},
+      {"pelvis_tz", {0.0, 3.0}},
+      {"lumbar_flexion", {-0.6, 1.4}},
+      {"lumbar_bending", {-0.6, 0.6}},
+      {"lumbar_rotation", {-0.8, 0.8}},
+      {"thoracic", {-0.5, 0.8}},
+      {"neck", {-1.0, 1.0}},
+      {"shoulder_flexion", {-1.2, 3.2}},
+      {"shoulder_adduction", {-1.4, 0.6}},
+      {"shoulder_rotation", {-1.6, 1.6}},
+      {"elbow", {-0.1, 2.6}},
+      {"hip_flexion", {-0.6, 2.3}},
+      {"hip_adduction", {-0.9, 0.6}},
+      {"hip_rotation", {-0.8, 0.8}},
+      {"knee", {-0.1, 2.6}},
+      {"ankle_flexion", {-1.0, 0.6}},
+      {"ankle_inversion", {-0.6, 0.6}},
+      {"rsp_ankle", {-0.6, 0.8}}};
   // Side-independent key: "hip_r_flexion" -> "hip_flexion", "knee_l" -> "knee".
   std::string key = dof;
   for (const char* s : {"_r_", "_l_"}) {
@@ -121,11 +132,19 @@ class DescriptionBuilder {
     j.p_parent = jointInParent;
     j.first_dof = static_cast<int>(d_.dofs.size());
     switch (type) {
-      case MobilizerType::Weld: j.R_F = Matrix3d::Identity(); break;
-      case MobilizerType::Pin: j.R_F = frameWithZ(axes.at(0).axis); break;
+      case MobilizerType::Weld:
+        j.R_F = Matrix3d::Identity();
+        break;
+      case MobilizerType::Pin:
+        j.R_F = frameWithZ(axes.at(0).axis);
+        break;
       case MobilizerType::Universal:
-      case MobilizerType::Gimbal: j.R_F = frameFrom(axes.at(0).axis, axes.at(1).axis); break;
-      case MobilizerType::Bushing: j.R_F = frameFrom(axes.at(0).axis, axes.at(1).axis); break;
+      case MobilizerType::Gimbal:
+        j.R_F = frameFrom(axes.at(0).axis, axes.at(1).axis);
+        break;
+      case MobilizerType::Bushing:
+        j.R_F = frameFrom(axes.at(0).axis, axes.at(1).axis);
+        break;
       case MobilizerType::Planar:
         // Planar rotates about F_z and translates along F_x, F_y: axes = (rotation,
         // translation 1, translation 2).
@@ -138,15 +157,16 @@ class DescriptionBuilder {
                         (j.R_F.transpose() * j.R_F - Matrix3d::Identity()).norm() < 1e-12,
                     "joint frame of " + joint + " is not a rotation");
     if (type == MobilizerType::Gimbal || type == MobilizerType::Bushing)
-      LONGJUMP_ASSERT((j.R_F.col(2) - axes.at(2).axis).norm() < 1e-12,
-                      "third Euler axis of " + joint + " must be the cross product of the first two");
+      LONGJUMP_ASSERT(
+          (j.R_F.col(2) - axes.at(2).axis).norm() < 1e-12,
+          "third Euler axis of " + joint + " must be the cross product of the first two");
     for (size_t k = 0; k < axes.size(); ++k) {
       DofInfo dof;
       dof.name = axes[k].dof;
       dof.joint = joint;
       dof.segment = name;
-      bool translational = (type == MobilizerType::Bushing && k >= 3) ||
-                           (type == MobilizerType::Planar && k >= 1);
+      bool translational =
+          (type == MobilizerType::Bushing && k >= 3) || (type == MobilizerType::Planar && k >= 1);
       dof.kind = translational ? DofKind::Translational : DofKind::Rotational;
       dof.axis = axes[k].axis + Vector3d::Zero();  // -0.0 -> 0.0 for readable output
       dof.actuated = actuated;
@@ -194,10 +214,10 @@ class ScaledBody {
       double missing = a.segment(s.sex, "foot").mass_fraction +
                        a.segment(s.sex, "shank").mass_fraction * (1 - p.residual_mass_fraction);
       if (rspMass >= s.mass_kg * 0.2)
-        throw InputError(s.file.string(), "prosthesis", "the prosthesis segments weigh " +
-                                                            std::to_string(rspMass) +
-                                                            " kg: expected well under 20 % of "
-                                                            "the body mass");
+        throw InputError(s.file.string(), "prosthesis",
+                         "the prosthesis segments weigh " + std::to_string(rspMass) +
+                             " kg: expected well under 20 % of "
+                             "the body mass");
       bodyMass_ = (s.mass_kg - rspMass) / (totalFraction - missing) * totalFraction;
     } else {
       bodyMass_ = s.mass_kg;
@@ -262,9 +282,9 @@ Model::Description describe(const Subject& subject, Variant variant, const Anthr
   const double neck = std::max(0.0, neckGap);
   const double hipSpacing =
       body.proportion("hip_spacing", pr.hip_spacing_per_hip_width * pr.hip_width_per_height * H);
-  const double shoulderSpacing = body.proportion(
-      "shoulder_spacing",
-      pr.shoulder_spacing_per_shoulder_width * pr.shoulder_width_per_height * H);
+  const double shoulderSpacing =
+      body.proportion("shoulder_spacing",
+                      pr.shoulder_spacing_per_shoulder_width * pr.shoulder_width_per_height * H);
 
   auto vertical = [&](const std::string& seg, double len, bool comFromTop) {
     // de Leva gives the CoM from the segment's ORIGIN endpoint: the proximal one for the
@@ -278,14 +298,18 @@ Model::Description describe(const Subject& subject, Variant variant, const Anthr
   double m = body.mass("lower_trunk");
   if (is3d)
     b.addSegment("lower_trunk", "", "pelvis", MobilizerType::Bushing,
-                 {{"pelvis_pitch", Y}, {"pelvis_yaw", Z}, {"pelvis_roll", X},
-                  {"pelvis_ty", Y}, {"pelvis_tz", Z}, {"pelvis_tx", X}},
+                 {{"pelvis_pitch", Y},
+                  {"pelvis_yaw", Z},
+                  {"pelvis_roll", X},
+                  {"pelvis_ty", Y},
+                  {"pelvis_tz", Z},
+                  {"pelvis_tx", X}},
                  Vector3d::Zero(), m, Llt, vertical("lower_trunk", Llt, true),
                  body.verticalInertia("lower_trunk", Llt, m), false);
   else
     b.addSegment("lower_trunk", "", "pelvis", MobilizerType::Planar,
-                 {{"pelvis_pitch", Y}, {"pelvis_tz", Z}, {"pelvis_tx", X}}, Vector3d::Zero(),
-                 m, Llt, vertical("lower_trunk", Llt, true),
+                 {{"pelvis_pitch", Y}, {"pelvis_tz", Z}, {"pelvis_tx", X}}, Vector3d::Zero(), m,
+                 Llt, vertical("lower_trunk", Llt, true),
                  body.verticalInertia("lower_trunk", Llt, m), false);
 
   // --- spine and head
@@ -296,9 +320,9 @@ Model::Description describe(const Subject& subject, Variant variant, const Anthr
                  Vector3d(0, 0, Llt), m, Lmt, vertical("mid_trunk", Lmt, true),
                  body.verticalInertia("mid_trunk", Lmt, m));
   else
-    b.addSegment("mid_trunk", "lower_trunk", "lumbar", MobilizerType::Pin,
-                 {{"lumbar_flexion", Y}}, Vector3d(0, 0, Llt), m, Lmt,
-                 vertical("mid_trunk", Lmt, true), body.verticalInertia("mid_trunk", Lmt, m));
+    b.addSegment("mid_trunk", "lower_trunk", "lumbar", MobilizerType::Pin, {{"lumbar_flexion", Y}},
+                 Vector3d(0, 0, Llt), m, Lmt, vertical("mid_trunk", Lmt, true),
+                 body.verticalInertia("mid_trunk", Lmt, m));
   m = body.mass("upper_trunk");
   b.addSegment("upper_trunk", "mid_trunk", "thoracic", MobilizerType::Pin, {{"thoracic", Y}},
                Vector3d(0, 0, Lmt), m, Lut, vertical("upper_trunk", Lut, true),
@@ -307,8 +331,7 @@ Model::Description describe(const Subject& subject, Variant variant, const Anthr
   {
     Vector3d com = vertical("head", Lhead, true) + Vector3d(0, 0, neck);
     b.addSegment("head", "upper_trunk", "neck", MobilizerType::Pin, {{"neck", Y}},
-                 Vector3d(0, 0, Lut), m, Lhead + neck, com,
-                 body.verticalInertia("head", Lhead, m));
+                 Vector3d(0, 0, Lut), m, Lhead + neck, com, body.verticalInertia("head", Lhead, m));
     b.addPoint("head", "head", Vector3d(0, 0, neck + Lhead));  // vertex
   }
 
@@ -351,9 +374,8 @@ Model::Description describe(const Subject& subject, Variant variant, const Anthr
                    body.verticalInertia("thigh", Lthigh, m));
     else
       b.addSegment("thigh_" + s, "lower_trunk", "hip_" + s, MobilizerType::Pin,
-                   {{"hip_" + s + "_flexion", mirrored(-Y, side)}}, Vector3d(0, y, 0), m,
-                   Lthigh, vertical("thigh", Lthigh, false),
-                   body.verticalInertia("thigh", Lthigh, m));
+                   {{"hip_" + s + "_flexion", mirrored(-Y, side)}}, Vector3d(0, y, 0), m, Lthigh,
+                   vertical("thigh", Lthigh, false), body.verticalInertia("thigh", Lthigh, m));
     if (!amputated) {
       m = body.mass("shank");
       b.addSegment("shank_" + s, "thigh_" + s, "knee_" + s, MobilizerType::Pin,
@@ -371,8 +393,8 @@ Model::Description describe(const Subject& subject, Variant variant, const Anthr
                      Vector3d(0, 0, -Lshank), m, Lf, com, body.footInertia(Lf, m));
       else
         b.addSegment("foot_" + s, "shank_" + s, "ankle_" + s, MobilizerType::Pin,
-                     {{"ankle_" + s + "_flexion", mirrored(-Y, side)}}, Vector3d(0, 0, -Lshank),
-                     m, Lf, com, body.footInertia(Lf, m));
+                     {{"ankle_" + s + "_flexion", mirrored(-Y, side)}}, Vector3d(0, 0, -Lshank), m,
+                     Lf, com, body.footInertia(Lf, m));
       b.addPoint("toe_" + s, "foot_" + s,
                  Vector3d(heelX + pr.ball_from_heel_per_foot_length * Lf, 0, -ankleHeight));
       b.addPoint("heel_" + s, "foot_" + s, Vector3d(heelX, 0, -ankleHeight));
@@ -380,8 +402,7 @@ Model::Description describe(const Subject& subject, Variant variant, const Anthr
       const Prosthesis& p = *subject.prosthesis;
       if (p.residual_length_m >= Lshank)
         throw InputError(src, "prosthesis.residual_length_m",
-                         "expected less than the shank length of " + std::to_string(Lshank) +
-                             " m");
+                         "expected less than the shank length of " + std::to_string(Lshank) + " m");
       const double Lr = p.residual_length_m;
       m = body.mass("shank") * p.residual_mass_fraction;
       // The stump: de Leva's shank radii of gyration applied to the residual length

@@ -35,9 +35,9 @@ struct Model::Description {
   std::vector<JointSpec> joints;      ///< joints[i].child == i
   std::vector<DofInfo> dofs;          ///< q order (Simbody's: by segment, then mobilizer)
   std::vector<PointInfo> points;
-  std::vector<int> actuated;          ///< q indices of actuated coordinates
+  std::vector<int> actuated;  ///< q indices of actuated coordinates
   std::optional<PassiveSpringDamper> passive;
-  std::vector<int> point_segment;     ///< segment index per point
+  std::vector<int> point_segment;  ///< segment index per point
   Eigen::VectorXd q_reference, q_lower, q_upper;
   double standing_height_m = 0;
 };

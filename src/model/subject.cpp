@@ -16,9 +16,8 @@ namespace {
 // Keys of [segment_lengths_m]: de Leva's segments (both sides alike) and the three
 // proportions of data/anthropometry/proportions.toml that a static trial can measure.
 const std::vector<std::string> kLengthKeys = {
-    "head",    "upper_trunk", "mid_trunk", "lower_trunk",  "upper_arm",       "forearm",
-    "hand",    "thigh",       "shank",     "foot",         "ankle_height",    "hip_spacing",
-    "shoulder_spacing"};
+    "head",  "upper_trunk", "mid_trunk", "lower_trunk",  "upper_arm",   "forearm",         "hand",
+    "thigh", "shank",       "foot",      "ankle_height", "hip_spacing", "shoulder_spacing"};
 
 RspSegment readRspSegment(const TomlTable& t) {
   RspSegment s;
@@ -31,8 +30,9 @@ RspSegment readRspSegment(const TomlTable& t) {
   // Principal moments of a rigid body obey the triangle inequality.
   const Eigen::Vector3d& I = s.inertia_kgm2;
   if (I[0] > I[1] + I[2] + 1e-12 || I[1] > I[0] + I[2] + 1e-12 || I[2] > I[0] + I[1] + 1e-12)
-    t.fail("inertia_kgm2", "not physical: each principal moment must not exceed the sum of "
-                           "the other two");
+    t.fail("inertia_kgm2",
+           "not physical: each principal moment must not exceed the sum of "
+           "the other two");
   if (s.com_m.norm() > 1.0) t.fail("com_m", "expected a point within 1 m of the segment origin");
   t.rejectUnknownKeys();
   return s;
@@ -49,15 +49,14 @@ Prosthesis readProsthesis(const TomlTable& t) {
       "residual_com_fraction", 0.1, 0.9, "a fraction of the residual length between 0.1 and 0.9");
   p.spring_constant_Nm_per_rad = t.numberInRange("spring_constant_Nm_per_rad", 1.0, 1e6,
                                                  "a stiffness in N m/rad between 1 and 1e6");
-  p.damping_Nms_per_rad = t.numberInRange("damping_Nms_per_rad", 0.0, 1e4,
-                                          "a damping in N m s/rad between 0 and 1e4");
+  p.damping_Nms_per_rad =
+      t.numberInRange("damping_Nms_per_rad", 0.0, 1e4, "a damping in N m s/rad between 0 and 1e4");
   p.rest_angle_rad =
       t.numberInRange("rest_angle_rad", -1.0, 1.0, "an angle in rad between -1 and 1");
   p.junction_m = t.vector3("junction_m");
   p.ankle_m = t.vector3("ankle_m");
   p.tip_m = t.vector3("tip_m");
-  if (!(p.tip_m.z() < p.ankle_m.z() && p.ankle_m.z() < p.junction_m.z() &&
-        p.junction_m.z() < 0))
+  if (!(p.tip_m.z() < p.ankle_m.z() && p.ankle_m.z() < p.junction_m.z() && p.junction_m.z() < 0))
     t.fail("tip_m", "expected the blade to run downward: 0 > junction_m.z > ankle_m.z > tip_m.z");
   if (!(p.ankle_m.x() < p.junction_m.x() && p.ankle_m.x() < p.tip_m.x()))
     t.fail("ankle_m", "expected the ankle to be the blade's most posterior point (smallest x)");
@@ -85,8 +84,8 @@ Subject readSubject(const TomlTable& t, const std::string& name) {
                                                                   "upper_trunk, ..., foot)")
                                                     : " (did you mean \"" + suggestion + "\"?)"));
       }
-      s.segment_lengths_m[key] = lengths->numberInRange(
-          key, 0.01, 1.5, "a length in m between 0.01 and 1.5");
+      s.segment_lengths_m[key] =
+          lengths->numberInRange(key, 0.01, 1.5, "a length in m between 0.01 and 1.5");
     }
   }
   if (auto p = t.optionalTable("prosthesis")) s.prosthesis = readProsthesis(*p);

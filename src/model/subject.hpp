@@ -35,9 +35,9 @@ struct RspSegment {
 /// residual limb (the attachment point), in world axes (x forward, y left, z up).
 struct Prosthesis {
   Side side = Side::Right;
-  double residual_length_m = 0;       ///< knee joint centre to the residual limb's end
-  double residual_mass_fraction = 0;  ///< share of the intact shank's mass kept by the stump
-  double residual_com_fraction = 0;   ///< stump CoM from the knee, share of residual length
+  double residual_length_m = 0;           ///< knee joint centre to the residual limb's end
+  double residual_mass_fraction = 0;      ///< share of the intact shank's mass kept by the stump
+  double residual_com_fraction = 0;       ///< stump CoM from the knee, share of residual length
   double spring_constant_Nm_per_rad = 0;  ///< k in tau_F = -d qdot - k (q - theta0)
   double damping_Nms_per_rad = 0;         ///< d
   double rest_angle_rad = 0;              ///< theta0
@@ -67,7 +67,6 @@ struct Subject {
 Subject loadSubject(const std::filesystem::path& file);
 
 /// The same from TOML text; `source` names it in error messages, `name` is the subject name.
-Subject parseSubject(std::string_view tomlText, const std::string& source,
-                     const std::string& name);
+Subject parseSubject(std::string_view tomlText, const std::string& source, const std::string& name);
 
 }  // namespace longjump

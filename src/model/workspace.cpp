@@ -16,14 +16,11 @@ SimTK::Rotation toRotation(const Eigen::Matrix3d& R) {
 }
 }  // namespace
 
-ModelWorkspace::ModelWorkspace(const Model& model)
-    : model_(model),
-      system_(),
-      matter_(system_),
-      forces_(system_),
-      gravity_(forces_, matter_, SimTK::Vec3(0, 0, -model.description().gravity_m_s2)) {
+std::vector<SimTK::MobilizedBodyIndex> addModelBodies(const Model& model,
+                                                      SimTK::SimbodyMatterSubsystem& matter) {
   const Model::Description& d = model.description();
-  bodies_.reserve(d.segments.size());
+  std::vector<SimTK::MobilizedBodyIndex> bodies;
+  bodies.reserve(d.segments.size());
   for (const JointSpec& j : d.joints) {
     const SegmentInfo& s = d.segments[j.child];
     const SimTK::Vec3 com = toVec3(s.com_m);
@@ -32,7 +29,7 @@ ModelWorkspace::ModelWorkspace(const Model& model)
     SimTK::Body::Rigid body(
         SimTK::MassProperties(s.mass_kg, com, central.shiftFromMassCenter(com, s.mass_kg)));
     SimTK::MobilizedBody& parent =
-        j.parent < 0 ? matter_.updGround() : matter_.updMobilizedBody(bodies_[j.parent]);
+        j.parent < 0 ? matter.updGround() : matter.updMobilizedBody(bodies[j.parent]);
     const SimTK::Transform X_PF(toRotation(j.R_F), toVec3(j.p_parent));
     const SimTK::Transform X_BM(toRotation(j.R_F), SimTK::Vec3(0));
     SimTK::MobilizedBodyIndex index;
@@ -47,8 +44,7 @@ ModelWorkspace::ModelWorkspace(const Model& model)
         index = SimTK::MobilizedBody::Gimbal(parent, X_PF, body, X_BM).getMobilizedBodyIndex();
         break;
       case MobilizerType::Universal:
-        index =
-            SimTK::MobilizedBody::Universal(parent, X_PF, body, X_BM).getMobilizedBodyIndex();
+        index = SimTK::MobilizedBody::Universal(parent, X_PF, body, X_BM).getMobilizedBodyIndex();
         break;
       case MobilizerType::Pin:
         index = SimTK::MobilizedBody::Pin(parent, X_PF, body, X_BM).getMobilizedBodyIndex();
@@ -57,24 +53,39 @@ ModelWorkspace::ModelWorkspace(const Model& model)
         index = SimTK::MobilizedBody::Weld(parent, X_PF, body, X_BM).getMobilizedBodyIndex();
         break;
     }
-    bodies_.push_back(index);
+    bodies.push_back(index);
   }
-  system_.realizeTopology();
-  state_ = system_.getDefaultState();
-  // Our coordinate order must be Simbody's, and every mobilizer must have qdot = u.
-  LONGJUMP_ASSERT(state_.getNQ() == model.nq() && state_.getNU() == model.nq(),
-                  "Simbody q/u sizes differ from the model's coordinates");
-  for (const JointSpec& j : d.joints) {
-    const auto& mb = matter_.getMobilizedBody(bodies_[j.child]);
-    LONGJUMP_ASSERT(mb.getNumQ(state_) == j.num_dofs && mb.getNumU(state_) == j.num_dofs,
-                    "mobilizer of " + j.name + " has an unexpected number of coordinates");
-    if (j.num_dofs > 0)
-      LONGJUMP_ASSERT(static_cast<int>(mb.getFirstQIndex(state_)) == j.first_dof,
-                      "coordinate order of " + j.name + " differs from Simbody's");
-  }
-  system_.realize(state_, SimTK::Stage::Velocity);
+  return bodies;
 }
 
+void checkCoordinateOrder(const Model& model, const SimTK::SimbodyMatterSubsystem& matter,
+                          const std::vector<SimTK::MobilizedBodyIndex>& bodies,
+                          const SimTK::State& state) {
+  // Our coordinate order must be Simbody's, and every mobilizer must have qdot = u.
+  LONGJUMP_ASSERT(state.getNQ() == model.nq() && state.getNU() == model.nq(),
+                  "Simbody q/u sizes differ from the model's coordinates");
+  for (const JointSpec& j : model.description().joints) {
+    const auto& mb = matter.getMobilizedBody(bodies[j.child]);
+    LONGJUMP_ASSERT(mb.getNumQ(state) == j.num_dofs && mb.getNumU(state) == j.num_dofs,
+                    "mobilizer of " + j.name + " has an unexpected number of coordinates");
+    if (j.num_dofs > 0)
+      LONGJUMP_ASSERT(static_cast<int>(mb.getFirstQIndex(state)) == j.first_dof,
+                      "coordinate order of " + j.name + " differs from Simbody's");
+  }
+}
+
+ModelWorkspace::ModelWorkspace(const Model& model)
+    : model_(model),
+      system_(),
+      matter_(system_),
+      forces_(system_),
+      gravity_(forces_, matter_, SimTK::Vec3(0, 0, -model.description().gravity_m_s2)) {
+  bodies_ = addModelBodies(model, matter_);
+  system_.realizeTopology();
+  state_ = system_.getDefaultState();
+  checkCoordinateOrder(model, matter_, bodies_, state_);
+  system_.realize(state_, SimTK::Stage::Velocity);
+}
 void ModelWorkspace::setQ(const Eigen::Ref<const Eigen::VectorXd>& q) {
   checkSize("q", model_.nq(), q.size());
   SimTK::Vector& Q = state_.updQ();

@@ -16,6 +16,16 @@
 
 namespace longjump {
 
+/// Adds the model's bodies and mobilizers to a matter subsystem (in segment order) and
+/// returns their indices. For systems that need more than a ModelWorkspace has, e.g. a
+/// reference system with Simbody constraints.
+std::vector<SimTK::MobilizedBodyIndex> addModelBodies(const Model& model,
+                                                      SimTK::SimbodyMatterSubsystem& matter);
+/// Checks, after realizeTopology(), that Simbody's q order is the model's and qdot = u.
+void checkCoordinateOrder(const Model& model, const SimTK::SimbodyMatterSubsystem& matter,
+                          const std::vector<SimTK::MobilizedBodyIndex>& bodies,
+                          const SimTK::State& state);
+
 class ModelWorkspace {
  public:
   explicit ModelWorkspace(const Model& model);
@@ -53,6 +63,7 @@ class ModelWorkspace {
   const SimTK::State& state() const { return state_; }
   const SimTK::MobilizedBody& mobilizedBody(int segment) const;
   const SimTK::Force::Gravity& gravity() const { return gravity_; }
+  SimTK::MobilizedBodyIndex bodyIndex(int segment) const { return bodies_.at(segment); }
 
  private:
   const Model model_;  // shares the immutable description

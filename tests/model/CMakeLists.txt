@@ -1,1 +1,3 @@
-# tests of the model layer are added here
+longjump_add_test(test_model
+  SOURCES test_subject.cpp test_model.cpp test_toml_reader.cpp
+  LIBS longjump_model)

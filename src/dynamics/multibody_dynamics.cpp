@@ -1,0 +1,267 @@
+#include "dynamics/multibody_dynamics.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "common/error.hpp"
+#include "model/model_description.hpp"
+#include "model/workspace.hpp"
+
+namespace longjump {
+
+ContactPoint ContactPoint::of(const Model& model, const std::string& pointName) {
+  ContactPoint c;
+  c.name = pointName;
+  c.point = model.pointIndex(pointName);
+  c.segment = model.description().point_segment[c.point];
+  c.local = model.points()[c.point].position_m;
+  // In 2d+ the base moves in the sagittal plane only, so the point's y is fixed already
+  // and a y constraint would make G rank deficient.
+  c.axes = model.variant() == Variant::ThreeD ? std::vector<int>{0, 1, 2} : std::vector<int>{0, 2};
+  return c;
+}
+
+struct MultibodyDynamics::Scratch {
+  SimTK::Vector mobilityForce, udot, v, minvV;
+  SimTK::Vector_<SimTK::SpatialVec> A_GB;
+  SimTK::Matrix JS;
+  SimTK::Matrix Minv;
+  Eigen::VectorXd force;
+  Eigen::MatrixXd G;       // m x n
+  Eigen::VectorXd bias;    // m: G-dot qdot
+  Eigen::MatrixXd MinvGT;  // n x m
+  Eigen::MatrixXd Minv_e;  // n x n
+};
+
+namespace {
+void toSimTK(const Eigen::Ref<const Eigen::VectorXd>& in, SimTK::Vector& out) {
+  for (int i = 0; i < in.size(); ++i) out[i] = in[i];
+}
+void toEigen(const SimTK::Vector& in, Eigen::Ref<Eigen::VectorXd> out) {
+  for (int i = 0; i < out.size(); ++i) out[i] = in[i];
+}
+}  // namespace
+
+MultibodyDynamics::MultibodyDynamics(const Model& model)
+    : ws_(model.createWorkspace()),
+      nq_(model.nq()),
+      nact_(model.numActuated()),
+      headSegment_(model.segmentIndex("head")),
+      s_(std::make_unique<Scratch>()) {
+  s_->mobilityForce.resize(nq_);
+  s_->udot.resize(nq_);
+  s_->v.resize(nq_);
+  s_->minvV.resize(nq_);
+  s_->force.resize(nq_);
+  s_->G.resize(3, nq_);
+  s_->bias.resize(3);
+  s_->MinvGT.resize(nq_, 3);
+}
+
+MultibodyDynamics::~MultibodyDynamics() = default;
+
+const Model& MultibodyDynamics::model() const { return ws_->model(); }
+
+void MultibodyDynamics::calcGeneralizedForce(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                             const Eigen::Ref<const Eigen::VectorXd>& qdot,
+                                             const Eigen::Ref<const Eigen::VectorXd>& tau,
+                                             Eigen::Ref<Eigen::VectorXd> force) const {
+  checkSize("tau", nact_, tau.size());
+  force.setZero();
+  const auto& act = model().actuatedDofs();
+  for (int k = 0; k < nact_; ++k) force[act[k]] = tau[k];
+  if (const auto& rsp = model().passiveAnkle())
+    force[rsp->dof] += rsp->torque(q[rsp->dof], qdot[rsp->dof]);
+}
+
+void MultibodyDynamics::setState(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                 const Eigen::Ref<const Eigen::VectorXd>& qdot) {
+  ws_->setState(q, qdot);
+}
+
+void MultibodyDynamics::realizeDynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                        const Eigen::Ref<const Eigen::VectorXd>& qdot) {
+  ws_->setState(q, qdot);
+  ws_->system().realize(ws_->state(), SimTK::Stage::Dynamics);
+}
+
+void MultibodyDynamics::calcFlightAcceleration(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                               const Eigen::Ref<const Eigen::VectorXd>& qdot,
+                                               const Eigen::Ref<const Eigen::VectorXd>& tau,
+                                               Eigen::Ref<Eigen::VectorXd> qddot) {
+  checkSize("qddot", nq_, qddot.size());
+  realizeDynamics(q, qdot);
+  calcGeneralizedForce(q, qdot, tau, s_->force);
+  toSimTK(s_->force, s_->mobilityForce);
+  // O(n) articulated-body solve of M udot = f_applied - N (gravity as body forces).
+  ws_->matter().calcAccelerationIgnoringConstraints(ws_->state(), s_->mobilityForce,
+                                                    ws_->gravity().getBodyForces(ws_->state()),
+                                                    s_->udot, s_->A_GB);
+  toEigen(s_->udot, qddot);
+}
+
+void MultibodyDynamics::contactJacobian(const ContactPoint& c) {
+  const SimTK::Vec3 station(c.local.x(), c.local.y(), c.local.z());
+  const SimTK::MobilizedBodyIndex body = ws_->bodyIndex(c.segment);
+  ws_->matter().calcStationJacobian(ws_->state(), body, station, s_->JS);
+  const SimTK::Vec3 b = ws_->matter().calcBiasForStationJacobian(ws_->state(), body, station);
+  const int m = c.size();
+  for (int r = 0; r < m; ++r) {
+    const int axis = c.axes[r];
+    for (int j = 0; j < nq_; ++j) s_->G(r, j) = s_->JS(axis, j);
+    s_->bias[r] = b[axis];
+  }
+}
+
+void MultibodyDynamics::calcContactAcceleration(const ContactPoint& c,
+                                                const Eigen::Ref<const Eigen::VectorXd>& q,
+                                                const Eigen::Ref<const Eigen::VectorXd>& qdot,
+                                                const Eigen::Ref<const Eigen::VectorXd>& tau,
+                                                Eigen::Ref<Eigen::VectorXd> qddot,
+                                                Eigen::Ref<Eigen::VectorXd> lambda) {
+  const int m = c.size();
+  checkSize("lambda", m, lambda.size());
+  calcFlightAcceleration(q, qdot, tau, qddot);  // unconstrained qddot_free
+  contactJacobian(c);
+  // M^-1 G^T by m O(n) solves.
+  for (int r = 0; r < m; ++r) {
+    for (int j = 0; j < nq_; ++j) s_->v[j] = s_->G(r, j);
+    ws_->matter().multiplyByMInv(ws_->state(), s_->v, s_->minvV);
+    for (int j = 0; j < nq_; ++j) s_->MinvGT(j, r) = s_->minvV[j];
+  }
+  // Schur complement of the KKT system: (G M^-1 G^T) lambda = -(G qddot_free + Gdot qdot).
+  auto G = s_->G.topRows(m);
+  auto MinvGT = s_->MinvGT.leftCols(m);
+  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+  S.topLeftCorner(m, m).noalias() = G * MinvGT;
+  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+  rhs.head(m) = -(G * qddot + s_->bias.head(m));
+  Eigen::LDLT<Eigen::MatrixXd> ldlt(S.topLeftCorner(m, m));
+  if (ldlt.info() != Eigen::Success)
+    throw NumericalError("contact KKT system of " + c.name + " is singular");
+  lambda = ldlt.solve(rhs.head(m));
+  qddot.noalias() += MinvGT * lambda;
+}
+
+void MultibodyDynamics::calcTorqueJacobian(const ContactPoint* c,
+                                           const Eigen::Ref<const Eigen::VectorXd>& q,
+                                           Eigen::Ref<Eigen::MatrixXd> dqddot,
+                                           Eigen::MatrixXd* dlambda) {
+  LONGJUMP_ASSERT(dqddot.rows() == nq_ && dqddot.cols() == nact_, "torque Jacobian size");
+  ws_->setQ(q);
+  // One O(n^2) M^-1 beats nact O(n) solves for nact close to n.
+  ws_->matter().calcMInv(ws_->state(), s_->Minv);
+  s_->Minv_e.resize(nq_, nq_);
+  for (int i = 0; i < nq_; ++i)
+    for (int j = 0; j < nq_; ++j) s_->Minv_e(i, j) = s_->Minv(i, j);
+  const auto& act = model().actuatedDofs();
+  for (int k = 0; k < nact_; ++k) dqddot.col(k) = s_->Minv_e.col(act[k]);
+  if (!c) {
+    if (dlambda) dlambda->resize(0, nact_);
+    return;
+  }
+  const int m = c->size();
+  // G needs only positions; the bias is not used here.
+  const SimTK::Vec3 station(c->local.x(), c->local.y(), c->local.z());
+  ws_->matter().calcStationJacobian(ws_->state(), ws_->bodyIndex(c->segment), station, s_->JS);
+  Eigen::MatrixXd G(m, nq_);
+  for (int r = 0; r < m; ++r)
+    for (int j = 0; j < nq_; ++j) G(r, j) = s_->JS(c->axes[r], j);
+  Eigen::MatrixXd MinvGT = s_->Minv_e * G.transpose();
+  Eigen::MatrixXd S = G * MinvGT;
+  // lambda depends on tau through -(G M^-1 G^T)^-1 G M^-1 S tau.
+  Eigen::MatrixXd dl = -S.ldlt().solve(G * dqddot);
+  dqddot.noalias() += MinvGT * dl;
+  if (dlambda) *dlambda = dl;
+}
+
+void MultibodyDynamics::applyImpactMap(const ContactPoint& c,
+                                       const Eigen::Ref<const Eigen::VectorXd>& q,
+                                       const Eigen::Ref<const Eigen::VectorXd>& qdotBefore,
+                                       Eigen::Ref<Eigen::VectorXd> qdotAfter,
+                                       Eigen::Ref<Eigen::VectorXd> impulse) {
+  const int m = c.size();
+  checkSize("impulse", m, impulse.size());
+  ws_->setQ(q);
+  const SimTK::Vec3 station(c.local.x(), c.local.y(), c.local.z());
+  ws_->matter().calcStationJacobian(ws_->state(), ws_->bodyIndex(c.segment), station, s_->JS);
+  Eigen::MatrixXd G(m, nq_), MinvGT(nq_, m);
+  for (int r = 0; r < m; ++r)
+    for (int j = 0; j < nq_; ++j) G(r, j) = s_->JS(c.axes[r], j);
+  for (int r = 0; r < m; ++r) {
+    for (int j = 0; j < nq_; ++j) s_->v[j] = G(r, j);
+    ws_->matter().multiplyByMInv(ws_->state(), s_->v, s_->minvV);
+    for (int j = 0; j < nq_; ++j) MinvGT(j, r) = s_->minvV[j];
+  }
+  // G (v- + M^-1 G^T P) = 0  =>  (G M^-1 G^T) P = -G v-.
+  Eigen::MatrixXd S = G * MinvGT;
+  Eigen::LDLT<Eigen::MatrixXd> ldlt(S);
+  if (ldlt.info() != Eigen::Success)
+    throw NumericalError("impact map of " + c.name + " is singular");
+  impulse = ldlt.solve(-(G * qdotBefore));
+  qdotAfter = qdotBefore + MinvGT * impulse;
+}
+
+Eigen::MatrixXd MultibodyDynamics::massMatrix(const Eigen::Ref<const Eigen::VectorXd>& q) {
+  ws_->setQ(q);
+  SimTK::Matrix M;
+  ws_->matter().calcM(ws_->state(), M);
+  Eigen::MatrixXd out(nq_, nq_);
+  for (int i = 0; i < nq_; ++i)
+    for (int j = 0; j < nq_; ++j) out(i, j) = M(i, j);
+  return out;
+}
+
+Eigen::Vector3d MultibodyDynamics::pointPosition(int point) { return ws_->pointPosition(point); }
+Eigen::Vector3d MultibodyDynamics::pointVelocity(int point) { return ws_->pointVelocity(point); }
+
+Eigen::VectorXd MultibodyDynamics::contactPositionResidual(const ContactPoint& c,
+                                                           const Eigen::Vector3d& anchor) {
+  Eigen::Vector3d p = ws_->stationPosition(c.segment, c.local) - anchor;
+  Eigen::VectorXd out(c.size());
+  for (int r = 0; r < c.size(); ++r) out[r] = p[c.axes[r]];
+  return out;
+}
+
+Eigen::VectorXd MultibodyDynamics::contactVelocityResidual(const ContactPoint& c) {
+  Eigen::Vector3d v = ws_->stationVelocity(c.segment, c.local);
+  Eigen::VectorXd out(c.size());
+  for (int r = 0; r < c.size(); ++r) out[r] = v[c.axes[r]];
+  return out;
+}
+
+namespace {
+Eigen::Vector3d fromVec3(const SimTK::Vec3& v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
+}  // namespace
+
+Eigen::Vector3d MultibodyDynamics::centerOfMass() {
+  return fromVec3(ws_->matter().calcSystemMassCenterLocationInGround(ws_->state()));
+}
+Eigen::Vector3d MultibodyDynamics::centerOfMassVelocity() {
+  return fromVec3(ws_->matter().calcSystemMassCenterVelocityInGround(ws_->state()));
+}
+Eigen::Vector3d MultibodyDynamics::linearMomentum() {
+  return fromVec3(ws_->matter().calcSystemCentralMomentum(ws_->state())[1]);
+}
+Eigen::Vector3d MultibodyDynamics::angularMomentumAboutCenterOfMass() {
+  return fromVec3(ws_->matter().calcSystemCentralMomentum(ws_->state())[0]);
+}
+double MultibodyDynamics::kineticEnergy() { return ws_->matter().calcKineticEnergy(ws_->state()); }
+double MultibodyDynamics::gravitationalPotentialEnergy() {
+  return model().totalMass() * model().description().gravity_m_s2 * centerOfMass().z();
+}
+double MultibodyDynamics::springPotentialEnergy() {
+  const auto& rsp = model().passiveAnkle();
+  if (!rsp) return 0;
+  double dq = ws_->state().getQ()[rsp->dof] - rsp->rest_angle_rad;
+  return 0.5 * rsp->stiffness_Nm_per_rad * dq * dq;
+}
+double MultibodyDynamics::headAngle() {
+  Eigen::Matrix3d R = ws_->segmentRotation(headSegment_);
+  // The head's long axis (its frame's z) in world; forward tilt is rotation about +y,
+  // which takes z toward +x.
+  return std::atan2(R(0, 2), R(2, 2));
+}
+
+}  // namespace longjump

@@ -1,0 +1,121 @@
+#pragma once
+// Phase dynamics of the long-jump model on the states x = (q, qdot, tau), controls
+// u = dtau/dt (paper, section "Mathematical Description of Long Jump Motions"):
+//  - flight:   M(q) qddot + N(q, qdot) = tau                      (eq. modelingODEFlight)
+//  - contact:  [M G^T; G 0] [qddot; -lambda] = [-N + tau; gamma]  (eq. modelingEoMContactLinear)
+//  - touchdown impact map: [M G^T; G 0] [v+; Lambda] = [M v-; 0]  (eq. modelingDiscontinuity)
+// "tau" here is the actuator torque vector (one entry per actuated coordinate); the
+// generalized force adds the passive RSP ankle torque tau_F = -d qdot - k (q - theta0)
+// (eq. springDamper) and gravity. The contact KKT system is solved through its Schur
+// complement on Simbody's O(n) operators (M^-1 products, the point's Jacobian and bias).
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "model/model.hpp"
+
+namespace longjump {
+
+class ModelWorkspace;
+
+/// A single rigid, non-sliding point contact with the ground: the named point's world
+/// coordinates along `axes` are held fixed (x, z in 2d+; x, y, z in 3d).
+struct ContactPoint {
+  std::string name;  ///< point name, e.g. "toe_r", "rsp_tip"
+  int point = -1;    ///< Model::pointIndex
+  int segment = -1;
+  Eigen::Vector3d local = Eigen::Vector3d::Zero();  ///< in the segment frame
+  std::vector<int> axes;  ///< constrained world directions (0 = x, 1 = y, 2 = z)
+
+  /// The contact of a named point with the directions the model's variant constrains.
+  static ContactPoint of(const Model& model, const std::string& pointName);
+  int size() const { return static_cast<int>(axes.size()); }
+};
+
+/// Per-thread evaluator of the phase dynamics (owns its Simbody system via a workspace).
+class MultibodyDynamics {
+ public:
+  explicit MultibodyDynamics(const Model& model);
+  ~MultibodyDynamics();
+  MultibodyDynamics(const MultibodyDynamics&) = delete;
+  MultibodyDynamics& operator=(const MultibodyDynamics&) = delete;
+
+  const Model& model() const;
+  ModelWorkspace& workspace() { return *ws_; }
+  int nq() const { return nq_; }
+  int nact() const { return nact_; }
+
+  /// Generalized applied force from the actuators and the passive RSP ankle (no gravity).
+  void calcGeneralizedForce(const Eigen::Ref<const Eigen::VectorXd>& q,
+                            const Eigen::Ref<const Eigen::VectorXd>& qdot,
+                            const Eigen::Ref<const Eigen::VectorXd>& tau,
+                            Eigen::Ref<Eigen::VectorXd> force) const;
+
+  /// Flight: qddot = M^-1 (force - N) with gravity.
+  void calcFlightAcceleration(const Eigen::Ref<const Eigen::VectorXd>& q,
+                              const Eigen::Ref<const Eigen::VectorXd>& qdot,
+                              const Eigen::Ref<const Eigen::VectorXd>& tau,
+                              Eigen::Ref<Eigen::VectorXd> qddot);
+
+  /// Single point contact: qddot and the contact force lambda (world components along
+  /// contact.axes, the force the ground exerts on the athlete: the ground reaction force).
+  void calcContactAcceleration(const ContactPoint& contact,
+                               const Eigen::Ref<const Eigen::VectorXd>& q,
+                               const Eigen::Ref<const Eigen::VectorXd>& qdot,
+                               const Eigen::Ref<const Eigen::VectorXd>& tau,
+                               Eigen::Ref<Eigen::VectorXd> qddot,
+                               Eigen::Ref<Eigen::VectorXd> lambda);
+
+  /// d qddot / d tau (nq x nact): M^-1 S in flight; the constraint-projected
+  /// (M^-1 - M^-1 G^T (G M^-1 G^T)^-1 G M^-1) S in contact. Analytic: the torque enters
+  /// linearly. Also d lambda / d tau when `dlambda` is non-null.
+  void calcTorqueJacobian(const ContactPoint* contact, const Eigen::Ref<const Eigen::VectorXd>& q,
+                          Eigen::Ref<Eigen::MatrixXd> dqddot, Eigen::MatrixXd* dlambda = nullptr);
+
+  /// Touchdown impact map: given q and the velocity before impact, the velocity after
+  /// (contact point at rest along the axes) and the impulse the ground exerts on the athlete
+  /// (world components, N s): v+ = v- + M^-1 G^T P with G v+ = 0. Equals the paper's
+  /// [M G^T; G 0][v+; Lambda] = [M v-; 0] with Lambda = -P.
+  void applyImpactMap(const ContactPoint& contact, const Eigen::Ref<const Eigen::VectorXd>& q,
+                      const Eigen::Ref<const Eigen::VectorXd>& qdotBefore,
+                      Eigen::Ref<Eigen::VectorXd> qdotAfter, Eigen::Ref<Eigen::VectorXd> impulse);
+
+  /// Mass matrix M(q) (nq x nq).
+  Eigen::MatrixXd massMatrix(const Eigen::Ref<const Eigen::VectorXd>& q);
+
+  // --- kinematic and whole-body quantities at (q, qdot)
+  void setState(const Eigen::Ref<const Eigen::VectorXd>& q,
+                const Eigen::Ref<const Eigen::VectorXd>& qdot);
+  Eigen::Vector3d pointPosition(int point);
+  Eigen::Vector3d pointVelocity(int point);
+  /// Contact invariants: g_pos = point position - anchor, g_vel = G qdot (along the axes).
+  Eigen::VectorXd contactPositionResidual(const ContactPoint& c, const Eigen::Vector3d& anchor);
+  Eigen::VectorXd contactVelocityResidual(const ContactPoint& c);
+  Eigen::Vector3d centerOfMass();
+  Eigen::Vector3d centerOfMassVelocity();
+  Eigen::Vector3d linearMomentum();
+  Eigen::Vector3d angularMomentumAboutCenterOfMass();
+  double kineticEnergy();
+  double gravitationalPotentialEnergy();  ///< m g z_com (zero at z = 0)
+  /// Elastic energy stored in the RSP spring, k (q - theta0)^2 / 2 (0 without a prosthesis).
+  double springPotentialEnergy();
+  /// Absolute sagittal head angle: the head's long axis from vertical, about +y (forward
+  /// tilt positive), the quantity of the gaze-stabilisation objective.
+  double headAngle();
+
+ private:
+  /// Realizes to Dynamics so that gravity and velocity-dependent terms are cached.
+  void realizeDynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
+                       const Eigen::Ref<const Eigen::VectorXd>& qdot);
+  void contactJacobian(const ContactPoint& c);  // fills G_ (m x nq) and bias_ (m)
+
+  std::unique_ptr<ModelWorkspace> ws_;
+  int nq_ = 0, nact_ = 0;
+  int headSegment_ = -1;
+  // Scratch, preallocated: the hot path does not allocate.
+  struct Scratch;
+  std::unique_ptr<Scratch> s_;
+};
+
+}  // namespace longjump

@@ -1,0 +1,69 @@
+#pragma once
+// Forward simulation of a phase sequence with prescribed torques (the `simulate` command,
+// initial guesses by forward simulation, conservation tests): flight and single-contact
+// phases integrated with CVODES (BDF, dense Newton), touchdown impact maps between them,
+// and events that end a phase early: touchdown when the next contact point reaches the
+// ground (P_z = 0, paper eq. constraintTouchdownPosition) and lift-off when the vertical
+// contact force vanishes (F_z = 0, eq. constraintsFlightPhase).
+#include <Eigen/Core>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "dynamics/multibody_dynamics.hpp"
+
+namespace longjump {
+
+enum class PhaseKind { Flight, Touchdown, Contact };
+
+struct SimulationPhase {
+  PhaseKind kind = PhaseKind::Flight;
+  std::string point;  ///< contact point of touchdown/contact phases
+  double max_duration = std::numeric_limits<double>::infinity();
+  std::string label() const;  ///< "flight", "touchdown:toe_r", "contact:toe_r"
+};
+
+/// Parses "flight,touchdown:toe_r,contact:toe_r,flight"; checks the points exist and that a
+/// contact phase follows a touchdown of the same point or starts the sequence.
+std::vector<SimulationPhase> parsePhaseSequence(const std::string& spec, const Model& model);
+
+/// tau(t), one entry per actuator.
+using TorqueFunction = std::function<void(double t, Eigen::Ref<Eigen::VectorXd> tau)>;
+
+struct SimulationOptions {
+  double relative_tolerance = 1e-9;
+  double absolute_tolerance = 1e-9;
+  double output_interval_s = 1e-3;  ///< sampling of the written trajectory
+  double total_duration_s = 1.0;    ///< stop after this much simulated time
+  int max_steps_per_phase = 200000;
+};
+
+struct SimulationSample {
+  double t = 0;
+  int phase = 0;
+  Eigen::VectorXd q, qdot, tau;
+  Eigen::Vector3d com, com_velocity;
+  Eigen::Vector3d grf = Eigen::Vector3d::Zero();  ///< ground reaction force, world (0 in flight)
+};
+
+struct PhaseRecord {
+  SimulationPhase phase;
+  double t_start = 0, t_end = 0;
+  std::string end_reason;   ///< "duration", "touchdown of toe_r", "lift-off", "end of simulation"
+  Eigen::VectorXd impulse;  ///< touchdown: impulse on the athlete along the contact axes
+};
+
+struct SimulationResult {
+  std::vector<SimulationSample> samples;
+  std::vector<PhaseRecord> phases;
+};
+
+/// Integrates the phases from (q0, qdot0) at t = 0. A contact phase that starts the sequence
+/// anchors its point where it is. Throws NumericalError if CVODES fails.
+SimulationResult simulatePhases(MultibodyDynamics& dynamics,
+                                const std::vector<SimulationPhase>& phases,
+                                const Eigen::VectorXd& q0, const Eigen::VectorXd& qdot0,
+                                const TorqueFunction& torques, const SimulationOptions& options);
+
+}  // namespace longjump
