@@ -1,1 +1,3 @@
-longjump_add_layer(muscle SOURCES layer.cpp DEPS longjump_model)
+longjump_add_layer(muscle
+  SOURCES curves.cpp torque_muscle.cpp data_sets.cpp muscle_set.cpp torque_limits.cpp fit.cpp
+  DEPS longjump_model longjump_common)

@@ -1,1 +1,3 @@
-# tests of the muscle layer are added here
+longjump_add_test(test_muscle
+  SOURCES test_curves.cpp
+  LIBS longjump_muscle longjump_model)

@@ -1,0 +1,378 @@
+#include "muscle/fit.hpp"
+
+#include <IpIpoptApplication.hpp>
+#include <IpSolveStatistics.hpp>
+#include <IpTNLP.hpp>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "common/error.hpp"
+
+namespace longjump::muscle {
+
+namespace {
+
+constexpr int kWidth = 0, kSpeed = 1, kIso = 2, kOffset = 3, kBlend = 4, kN = 5;
+
+FitParameters fromX(const double* x) {
+  FitParameters p;
+  p.angleWidthScale = x[kWidth];
+  p.maxSpeedScale = x[kSpeed];
+  p.isometricTorqueScale = x[kIso];
+  p.passiveOffset_rad = x[kOffset];
+  p.passiveBlend = x[kBlend];
+  return p;
+}
+
+std::string statusName(Ipopt::ApplicationReturnStatus s) {
+  switch (s) {
+    case Ipopt::Solve_Succeeded:
+      return "Solve_Succeeded";
+    case Ipopt::Solved_To_Acceptable_Level:
+      return "Solved_To_Acceptable_Level";
+    case Ipopt::Infeasible_Problem_Detected:
+      return "Infeasible_Problem_Detected";
+    case Ipopt::Search_Direction_Becomes_Too_Small:
+      return "Search_Direction_Becomes_Too_Small";
+    case Ipopt::Diverging_Iterates:
+      return "Diverging_Iterates";
+    case Ipopt::User_Requested_Stop:
+      return "User_Requested_Stop";
+    case Ipopt::Feasible_Point_Found:
+      return "Feasible_Point_Found";
+    case Ipopt::Maximum_Iterations_Exceeded:
+      return "Maximum_Iterations_Exceeded";
+    case Ipopt::Restoration_Failed:
+      return "Restoration_Failed";
+    case Ipopt::Error_In_Step_Computation:
+      return "Error_In_Step_Computation";
+    case Ipopt::Maximum_CpuTime_Exceeded:
+      return "Maximum_CpuTime_Exceeded";
+    case Ipopt::Not_Enough_Degrees_Of_Freedom:
+      return "Not_Enough_Degrees_Of_Freedom";
+    case Ipopt::Invalid_Problem_Definition:
+      return "Invalid_Problem_Definition";
+    case Ipopt::Invalid_Option:
+      return "Invalid_Option";
+    case Ipopt::Invalid_Number_Detected:
+      return "Invalid_Number_Detected";
+    case Ipopt::Unrecoverable_Exception:
+      return "Unrecoverable_Exception";
+    case Ipopt::NonIpopt_Exception_Thrown:
+      return "NonIpopt_Exception_Thrown";
+    case Ipopt::Insufficient_Memory:
+      return "Insufficient_Memory";
+    case Ipopt::Internal_Error:
+      return "Internal_Error";
+  }
+  return "Unknown_Status";
+}
+
+struct Demand {
+  int index;  // into the input samples
+  double q, qdot;
+  double d;  // fibre demand, N m, > 0
+};
+
+// The NLP of fit.hpp. Constraints, all scaled by the default isometric torque tau0:
+//   [0, nd):     (tau_f(a_max) - d_i) / tau0 >= 0
+//   [nd, 2 nd):  (tau_f(0) - d_i) / tau0     <= 0
+//   [2 nd, m):   (1 - lambda) t_P(theta_j - delta) <= tp_max   (muscles with a passive curve)
+class FitNlp : public Ipopt::TNLP {
+ public:
+  FitNlp(const TorqueMuscle& m, const std::vector<Demand>& demands,
+         const std::vector<FitSample>& all, const FitOptions& o, const FitParameters& start)
+      : m_(m), demands_(demands), all_(all), o_(o), start_(start) {
+    tau0_ = m.defaultIsometricTorque();
+    passive_ = m.curves().hasPassive;
+  }
+
+  int nd() const { return static_cast<int>(demands_.size()); }
+  int np() const { return passive_ ? static_cast<int>(all_.size()) : 0; }
+
+  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g,
+                    Ipopt::Index& nnz_h_lag, IndexStyleEnum& style) override {
+    n = kN;
+    m = 2 * nd() + np();
+    nnz_jac_g = kN * m;
+    nnz_h_lag = 0;
+    style = C_STYLE;
+    return true;
+  }
+
+  bool get_bounds_info(Ipopt::Index, Ipopt::Number* xl, Ipopt::Number* xu, Ipopt::Index m,
+                       Ipopt::Number* gl, Ipopt::Number* gu) override {
+    xl[kWidth] = 1;
+    xu[kWidth] = o_.widthScaleMax;
+    xl[kSpeed] = 1;
+    xu[kSpeed] = o_.speedScaleMax;
+    xl[kIso] = 1;
+    xu[kIso] = o_.torqueScaleMax;
+    if (passive_) {
+      xl[kOffset] = -o_.offsetMax_rad;
+      xu[kOffset] = o_.offsetMax_rad;
+      xl[kBlend] = 0;
+      xu[kBlend] = 1;
+    } else {  // no passive curve: delta and lambda have no effect; fixed at their defaults
+      xl[kOffset] = xu[kOffset] = 0;
+      xl[kBlend] = xu[kBlend] = 0;
+    }
+    const double inf = 2e19;  // Ipopt's default nlp_upper_bound_inf is 1e19
+    for (int i = 0; i < nd(); ++i) {
+      gl[i] = 0;
+      gu[i] = inf;
+      gl[nd() + i] = -inf;
+      gu[nd() + i] = 0;
+    }
+    for (int j = 2 * nd(); j < m; ++j) {
+      gl[j] = -inf;
+      gu[j] = o_.passiveMax;
+    }
+    return true;
+  }
+
+  bool get_starting_point(Ipopt::Index, bool, Ipopt::Number* x, bool, Ipopt::Number*,
+                          Ipopt::Number*, Ipopt::Index, bool, Ipopt::Number*) override {
+    x[kWidth] = start_.angleWidthScale;
+    x[kSpeed] = start_.maxSpeedScale;
+    x[kIso] = start_.isometricTorqueScale;
+    x[kOffset] = passive_ ? start_.passiveOffset_rad : 0;
+    x[kBlend] = passive_ ? start_.passiveBlend : 0;
+    return true;
+  }
+
+  bool eval_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number& f) override {
+    const double x0[kN] = {1, 1, 1, 0, 0};
+    f = 0;
+    for (int j = 0; j < kN; ++j) f += (x[j] - x0[j]) * (x[j] - x0[j]);
+    return true;
+  }
+
+  bool eval_grad_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number* g) override {
+    const double x0[kN] = {1, 1, 1, 0, 0};
+    for (int j = 0; j < kN; ++j) g[j] = 2 * (x[j] - x0[j]);
+    return true;
+  }
+
+  bool eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Number* g) override {
+    const FitParameters p = fromX(x);
+    for (int i = 0; i < nd(); ++i) {
+      const MuscleState s = m_.state(demands_[i].q, demands_[i].qdot, p);
+      g[i] = (m_.fibreTorque(s, o_.activationMax, p) - demands_[i].d) / tau0_;
+      g[nd() + i] = (m_.fibreTorque(s, 0.0, p) - demands_[i].d) / tau0_;
+    }
+    for (int j = 0; j < np(); ++j) g[2 * nd() + j] = m_.state(all_[j].q, all_[j].qdot, p).tP.value;
+    return std::all_of(g, g + 2 * nd() + np(), [](double v) { return std::isfinite(v); });
+  }
+
+  bool eval_jac_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index m, Ipopt::Index,
+                  Ipopt::Index* iRow, Ipopt::Index* jCol, Ipopt::Number* values) override {
+    if (values == nullptr) {
+      for (int r = 0; r < m; ++r)
+        for (int j = 0; j < kN; ++j) {
+          iRow[r * kN + j] = r;
+          jCol[r * kN + j] = j;
+        }
+      return true;
+    }
+    const FitParameters p = fromX(x);
+    auto put = [&](int row, const FitGradient& g, double scale) {
+      double* v = values + row * kN;
+      v[kWidth] = g.dWidth * scale;
+      v[kSpeed] = g.dSpeed * scale;
+      v[kIso] = g.dIso * scale;
+      v[kOffset] = g.dOffset * scale;
+      v[kBlend] = g.dBlend * scale;
+    };
+    for (int i = 0; i < nd(); ++i) {
+      const MuscleState s = m_.state(demands_[i].q, demands_[i].qdot, p);
+      put(i, m_.fibreTorqueGradient(s, o_.activationMax, p), 1 / tau0_);
+      put(nd() + i, m_.fibreTorqueGradient(s, 0.0, p), 1 / tau0_);
+    }
+    for (int j = 0; j < np(); ++j) {
+      const MuscleState s = m_.state(all_[j].q, all_[j].qdot, p);
+      double* v = values + (2 * nd() + j) * kN;
+      v[kWidth] = v[kSpeed] = v[kIso] = 0;
+      v[kOffset] = -s.tP.d1;      // d/d delta of (1 - lambda) P(k (theta - delta - theta1))
+      v[kBlend] = -s.passiveRaw;  // d/d lambda
+    }
+    return std::all_of(values, values + m * kN, [](double v) { return std::isfinite(v); });
+  }
+
+  void finalize_solution(Ipopt::SolverReturn, Ipopt::Index, const Ipopt::Number* x,
+                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Index,
+                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number obj,
+                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    solution_ = fromX(x);
+    objective_ = obj;
+  }
+
+  FitParameters solution_;
+  double objective_ = 0;
+
+ private:
+  const TorqueMuscle& m_;
+  const std::vector<Demand>& demands_;
+  const std::vector<FitSample>& all_;
+  const FitOptions& o_;
+  FitParameters start_;
+  double tau0_ = 1;
+  bool passive_ = false;
+};
+
+struct Summary {
+  double maxActivation = 0;
+  int unreachable = 0, passiveOver = 0;
+  double maxPassive = 0;
+};
+
+Summary summarise(const TorqueMuscle& m, const std::vector<Demand>& demands,
+                  const std::vector<FitSample>& all, const FitParameters& p, double aMax) {
+  Summary s;
+  s.maxActivation = demands.empty() ? 0 : -std::numeric_limits<double>::infinity();
+  for (const auto& d : demands) {
+    const double a = m.activationNeeded(d.q, d.qdot, d.d, p);
+    s.maxActivation = std::max(s.maxActivation, a);
+    if (!(a <= aMax + 1e-6)) ++s.unreachable;
+    if (a < -1e-9) ++s.passiveOver;
+  }
+  for (const auto& x : all) s.maxPassive = std::max(s.maxPassive, m.state(x.q, x.qdot, p).tP.value);
+  return s;
+}
+
+// A start inside the curves' supports with every sample reachable, when the bounds allow:
+// gradients vanish where t_A or t_V is exactly zero, so the solver must not start there.
+FitParameters feasibleStart(const TorqueMuscle& m, const std::vector<Demand>& demands,
+                            const std::vector<FitSample>& all, const FitOptions& o) {
+  FitParameters p;
+  const MuscleCurves& c = m.curves();
+  const double inner = 0.9 * activeAngleBlendStart(c.angleKind);
+  for (const auto& d : demands) {
+    const double theta = m.fibreAngle(d.q), omega = m.fibreSpeed(d.qdot);
+    p.angleWidthScale = std::max(p.angleWidthScale,
+                                 std::fabs(theta - c.anglePeak_rad) / (inner * c.angleWidth_rad));
+    p.maxSpeedScale = std::max(p.maxSpeedScale, omega / (0.8 * m.defaultMaxSpeed()));
+  }
+  p.angleWidthScale = std::min(p.angleWidthScale, o.widthScaleMax);
+  p.maxSpeedScale = std::min(p.maxSpeedScale, o.speedScaleMax);
+  if (c.hasPassive) {
+    // Blend the passive curve down where it exceeds a demand or the bound.
+    double lambda = 0;
+    for (const auto& d : demands) {
+      const MuscleState s = m.state(d.q, d.qdot, p);
+      const double passive = m.defaultIsometricTorque() * s.passiveRaw * s.damping;
+      if (passive > 0.9 * d.d) lambda = std::max(lambda, 1 - 0.9 * d.d / passive);
+    }
+    for (const auto& x : all) {
+      const double raw = m.state(x.q, x.qdot, p).passiveRaw;
+      if (raw > 0.9 * o.passiveMax) lambda = std::max(lambda, 1 - 0.9 * o.passiveMax / raw);
+    }
+    p.passiveBlend = std::min(lambda, 0.99);
+  }
+  double iso = 1;
+  for (const auto& d : demands) {
+    const MuscleState s = m.state(d.q, d.qdot, p);
+    const double perIso = o.activationMax * s.tA.value * s.tV.value + s.tP.value * s.damping;
+    if (perIso > 0) iso = std::max(iso, 1.05 * d.d / (m.defaultIsometricTorque() * perIso));
+  }
+  p.isometricTorqueScale = std::min(iso, o.torqueScaleMax);
+  return p;
+}
+
+}  // namespace
+
+FitResult fitMuscle(const TorqueMuscle& muscle, const std::vector<FitSample>& samples,
+                    const FitOptions& o) {
+  FitResult r;
+  r.muscle = muscle.name();
+  if (!(o.activationMax > 0 && o.activationMax <= 1))
+    throw InputError("--a-max", "", "expected an activation in (0, 1]");
+  if (!(o.passiveMax > 0)) throw InputError("--tp-max", "", "expected a positive bound");
+  const double sign = muscle.mapping().torqueSign;
+  const double minDemand = o.minDemandFraction * muscle.defaultIsometricTorque();
+  std::vector<Demand> demands;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const FitSample& s = samples[i];
+    if (!std::isfinite(s.q) || !std::isfinite(s.qdot) || !std::isfinite(s.tau))
+      throw InputError("motion", muscle.dof(),
+                       "sample " + std::to_string(i) + " is not finite (NaN or infinity)");
+    const double d = sign * s.tau;
+    if (d > minDemand) {
+      demands.push_back({static_cast<int>(i), s.q, s.qdot, d});
+      r.demanded.push_back(static_cast<int>(i));
+    }
+  }
+  const Summary before = summarise(muscle, demands, samples, r.defaults, o.activationMax);
+  r.maxActivationBefore = before.maxActivation;
+  r.unreachableBefore = before.unreachable;
+  r.passiveOverDemandBefore = before.passiveOver;
+  r.maxPassiveBefore = before.maxPassive;
+
+  const bool needed =
+      before.unreachable > 0 || before.passiveOver > 0 || before.maxPassive > o.passiveMax;
+  if (!needed) {
+    r.fitted = r.defaults;
+    r.status = demands.empty() ? "No_Samples_In_Direction" : "Defaults_Suffice";
+    r.success = true;
+  } else {
+    Ipopt::SmartPtr<FitNlp> nlp =
+        new FitNlp(muscle, demands, samples, o, feasibleStart(muscle, demands, samples, o));
+    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+    app->RethrowNonIpoptException(true);
+    auto& opt = *app->Options();
+    opt.SetStringValue("option_file_name", "");  // never read ipopt.opt from the cwd
+    opt.SetIntegerValue("print_level", o.verbose ? 5 : 0);
+    opt.SetStringValue("sb", "yes");
+    opt.SetStringValue("hessian_approximation", "limited-memory");
+    opt.SetNumericValue("tol", o.tolerance);
+    opt.SetNumericValue("constr_viol_tol", 1e-10);
+    opt.SetNumericValue("acceptable_tol", 1e-7);
+    opt.SetIntegerValue("max_iter", o.maxIterations);
+    opt.SetStringValue("mu_strategy", "adaptive");
+    opt.SetStringValue("nlp_scaling_method", "none");  // constraints are already normalised
+    opt.SetNumericValue("bound_relax_factor", 0.0);    // keep s >= 1 and the bounds exact
+    if (app->Initialize() != Ipopt::Solve_Succeeded)
+      throw NumericalError("fit of " + muscle.name() + ": Ipopt failed to initialise");
+    const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
+    r.status = statusName(status);
+    r.success = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
+    if (Ipopt::IsValid(app->Statistics())) r.iterations = app->Statistics()->IterationCount();
+    r.fitted = nlp->solution_;
+    r.objective = nlp->objective_;
+    // Polish: raise s_tau (every torque is proportional to it) so that each sample is
+    // reachable at a_max to round-off; Ipopt's tolerances are in scaled units.
+    double need = r.fitted.isometricTorqueScale;
+    for (const auto& d : demands) {
+      const MuscleState s = muscle.state(d.q, d.qdot, r.fitted);
+      const double perIso = o.activationMax * s.tA.value * s.tV.value + s.tP.value * s.damping;
+      if (perIso > 0)
+        need = std::max(need, d.d / (muscle.defaultIsometricTorque() * perIso) * (1 + 1e-12));
+    }
+    if (need > r.fitted.isometricTorqueScale) {
+      r.polishFactor = need / r.fitted.isometricTorqueScale;
+      r.fitted.isometricTorqueScale = need;
+    }
+  }
+  const Summary after = summarise(muscle, demands, samples, r.fitted, o.activationMax);
+  r.maxActivationAfter = after.maxActivation;
+  r.unreachableAfter = after.unreachable;
+  r.passiveOverDemandAfter = after.passiveOver;
+  r.maxPassiveAfter = after.maxPassive;
+  // Active constraints at the optimum (within 1e-6 of their bound, scaled units).
+  const double tau0 = muscle.defaultIsometricTorque();
+  for (const auto& d : demands) {
+    const MuscleState s = muscle.state(d.q, d.qdot, r.fitted);
+    if ((muscle.fibreTorque(s, o.activationMax, r.fitted) - d.d) / tau0 <= 1e-6)
+      r.activeReach.push_back(d.index);
+    if ((d.d - muscle.fibreTorque(s, 0.0, r.fitted)) / tau0 <= 1e-6)
+      r.activePassive.push_back(d.index);
+  }
+  if (muscle.curves().hasPassive)
+    for (size_t j = 0; j < samples.size(); ++j)
+      if (o.passiveMax - muscle.state(samples[j].q, samples[j].qdot, r.fitted).tP.value <= 1e-6)
+        r.activePassiveBound.push_back(static_cast<int>(j));
+  return r;
+}
+
+}  // namespace longjump::muscle

@@ -1,0 +1,462 @@
+#include "muscle/muscle_set.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+#include "common/error.hpp"
+#include "common/toml_reader.hpp"
+#include "model/model.hpp"
+
+namespace fs = std::filesystem;
+
+namespace longjump::muscle {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::string replaceAll(std::string s, const std::string& what, const std::string& with) {
+  for (size_t p = s.find(what); p != std::string::npos; p = s.find(what, p + with.size()))
+    s.replace(p, what.size(), with);
+  return s;
+}
+
+std::pair<std::string, std::string> splitRow(const TomlTable& t, const std::string& key,
+                                             const std::string& text) {
+  const auto comma = text.find(',');
+  if (comma == std::string::npos || comma == 0 || comma + 1 == text.size())
+    t.fail(key, "expected \"<joint>,<direction>\", got \"" + text + "\"");
+  return {text.substr(0, comma), text.substr(comma + 1)};
+}
+
+MuscleSource readSource(const TomlTable& parent, const std::string& key) {
+  const TomlTable t = parent.table(key);
+  MuscleSource s;
+  s.direction = t.string("direction");
+  s.dataSet = t.choice("data_set", {"anderson2007", "gymnast"});
+  s.row = t.string("row");
+  splitRow(t, "row", s.row);
+  if (auto from = t.optionalString("strength_from")) {
+    const auto colon = from->find(':');
+    if (colon == std::string::npos)
+      t.fail("strength_from", "expected \"<data_set>:<joint>,<direction>\", got \"" + *from + "\"");
+    s.strengthFromSet = from->substr(0, colon);
+    s.strengthFromRow = from->substr(colon + 1);
+    if (s.strengthFromSet != "anderson2007" && s.strengthFromSet != "gymnast")
+      t.fail("strength_from",
+             "unknown data set \"" + s.strengthFromSet + "\" (expected anderson2007 or gymnast)");
+    splitRow(t, "strength_from", s.strengthFromRow);
+    s.strengthFactor = t.numberInRange("strength_factor", 1e-3, 10, "a factor in (0, 10]");
+  }
+  t.rejectUnknownKeys();
+  return s;
+}
+
+// Anderson's row for this subject (sex and age group from the subject).
+const AndersonRow& andersonFor(const DataSets& data, const Subject& subject,
+                               const std::string& row) {
+  const auto comma = row.find(',');
+  return data.anderson(row.substr(0, comma), row.substr(comma + 1), toString(subject.sex),
+                       andersonAgeGroup(subject));
+}
+
+// The rule that scales the gymnast set to an athlete (defaults.toml, gymnast_scaling).
+struct GymnastScale {
+  double factor = 1;
+  std::string text;
+};
+
+GymnastScale gymnastScale(const DataSets& data, const Subject& subject) {
+  const std::string sex = toString(subject.sex), group = andersonAgeGroup(subject);
+  double ratio = 0;
+  int n = 0;
+  for (const auto& r : data.andersonMean) {
+    if (r.sex != sex || r.ageGroup != group) continue;
+    ratio += r.c[0] / data.anderson(r.joint, r.direction, "male", "18-25").c[0];
+    ++n;
+  }
+  LONGJUMP_ASSERT(n > 0, "Anderson rows for the subject's group");
+  ratio /= n;
+  GymnastScale g;
+  const double size =
+      subject.mass_kg * subject.height_m / (data.gymnastMass_kg * data.gymnastHeight_m);
+  g.factor = size * ratio;
+  std::ostringstream s;
+  s << std::setprecision(4) << "gymnast x (m h) / (" << data.gymnastMass_kg << " kg x "
+    << data.gymnastHeight_m << " m) = " << size << ", x Anderson " << sex << " " << group
+    << " / male 18-25 strength ratio " << ratio;
+  g.text = s.str();
+  return g;
+}
+
+struct Strength {
+  double tauIso = 0, omegaMax = 0;
+  std::string text;
+};
+
+Strength strengthOf(const Subject& subject, const DataSets& data, const std::string& set,
+                    const std::string& row) {
+  Strength s;
+  std::ostringstream t;
+  t << std::setprecision(5);
+  if (set == "anderson2007") {
+    const AndersonRow& r = andersonFor(data, subject, row);
+    const AndersonMuscle m = andersonMuscle(r, subject.mass_kg, subject.height_m, data.gravity);
+    s.tauIso = m.isometricTorque_Nm;
+    s.omegaMax = m.maxSpeed_rad_s;
+    t << "Anderson c1 " << r.c[0] << " x m g h (" << subject.mass_kg << " kg x " << data.gravity
+      << " x " << subject.height_m << " m)";
+  } else {
+    const auto comma = row.find(',');
+    const GymnastRow& r = data.gymnastRow(row.substr(0, comma), row.substr(comma + 1));
+    const GymnastScale g = gymnastScale(data, subject);
+    s.tauIso = r.isometricTorque_Nm * g.factor;
+    s.omegaMax = r.maxSpeed_rad_s;
+    t << r.isometricTorque_Nm << " N m x " << g.text;
+  }
+  s.text = t.str();
+  return s;
+}
+
+}  // namespace
+
+DefaultRules DefaultRules::load(const fs::path& dir) {
+  DefaultRules d;
+  d.file = dir / "defaults.toml";
+  const TomlTable f = TomlTable::parseFile(d.file);
+  f.choice("format", {"longjump-muscle-defaults-1"});
+  d.beta = f.numberInRange("beta", 0, 1, "a normalised damping in [0, 1]");
+  f.choice("gymnast_scaling", {"mass_height_and_anderson_group"});
+  for (const TomlTable& t : f.tables("coordinate")) {
+    CoordinateRule r;
+    const std::string name = t.string("name");
+    const std::string joint = t.string("joint");
+    r.mapping.angleSign = t.number("angle_sign");
+    if (r.mapping.angleSign != 1 && r.mapping.angleSign != -1)
+      t.fail("angle_sign", "expected 1 or -1");
+    r.mapping.angleOffset_rad = t.numberInRange("angle_offset_rad", -kPi, kPi, "an angle in rad");
+    r.positive = readSource(t, "positive");
+    r.negative = readSource(t, "negative");
+    t.rejectUnknownKeys();
+    const bool sided = name.find("{side}") != std::string::npos;
+    for (const char* side : {"r", "l"}) {
+      CoordinateRule e = r;
+      e.coordinate = replaceAll(name, "{side}", side);
+      e.joint = replaceAll(joint, "{side}", side);
+      for (const auto& other : d.rules)
+        if (other.coordinate == e.coordinate)
+          t.fail("name", "coordinate " + e.coordinate + " given twice");
+      d.rules.push_back(e);
+      if (!sided) break;
+    }
+  }
+  f.rejectUnknownKeys();
+  return d;
+}
+
+const CoordinateRule& DefaultRules::rule(const std::string& coordinate) const {
+  for (const auto& r : rules)
+    if (r.coordinate == coordinate) return r;
+  if (coordinate == "rsp_ankle")
+    throw InputError(file.string(), coordinate,
+                     "the prosthetic ankle is passive (a spring-damper, docs/coordinates.md): "
+                     "it has no torque muscle and no torque limit");
+  std::vector<std::string> names;
+  for (const auto& r : rules) names.push_back(r.coordinate);
+  const std::string close = closestMatch(coordinate, names);
+  std::string list;
+  for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+  throw InputError(file.string(), coordinate,
+                   "no torque-muscle rule for this coordinate" +
+                       (close.empty() ? std::string() : " (did you mean " + close + "?)") +
+                       "; the actuated coordinates with muscles are: " + list);
+}
+
+std::vector<std::string> DefaultRules::allMuscleNames() const {
+  std::vector<std::string> names;
+  for (const auto& r : rules) {
+    names.push_back(r.joint + "_" + r.positive.direction);
+    names.push_back(r.joint + "_" + r.negative.direction);
+  }
+  return names;
+}
+
+TorqueMuscle makeDefaultMuscle(const Subject& subject, const DataSets& data,
+                               const CoordinateRule& rule, const MuscleSource& src,
+                               double torqueSign, double beta) {
+  JointMapping mapping = rule.mapping;
+  mapping.torqueSign = torqueSign;
+  MuscleCurves curves;
+  curves.beta = beta;
+  MuscleProvenance prov;
+  prov.dataSet = src.dataSet;
+  double tauIso = 0, omegaMax = 0;
+  if (src.dataSet == "anderson2007") {
+    const AndersonRow& r = andersonFor(data, subject, src.row);
+    const AndersonMuscle m = andersonMuscle(r, subject.mass_kg, subject.height_m, data.gravity);
+    prov.row = r.joint + "," + r.direction + "," + r.sex + "," + r.ageGroup;
+    tauIso = m.isometricTorque_Nm;
+    omegaMax = m.maxSpeed_rad_s;
+    curves.angleKind = AngleCurveKind::Cosine;
+    curves.anglePeak_rad = r.c[2];
+    curves.angleWidth_rad = kPi / (2 * r.c[1]);
+    curves.tvHalfSpeed = m.tvHalfSpeed;
+    curves.tvEccentric = m.tvEccentric;
+    curves.hasPassive = m.hasPassive;
+    curves.passiveOneAngle_rad = m.passiveOneAngle_rad;
+    curves.passiveRate_per_rad = m.passiveK_per_rad;
+    std::ostringstream t;
+    t << std::setprecision(5) << "Anderson c1 " << r.c[0] << " x m g h (" << subject.mass_kg
+      << " kg x " << data.gravity << " x " << subject.height_m << " m)";
+    prov.scaling = t.str();
+  } else {
+    const auto comma = src.row.find(',');
+    const GymnastRow& r = data.gymnastRow(src.row.substr(0, comma), src.row.substr(comma + 1));
+    prov.row = src.row;
+    if (r.joint == "generic") prov.dataSet = "generic";
+    const GymnastScale g = gymnastScale(data, subject);
+    tauIso = r.isometricTorque_Nm * g.factor;
+    omegaMax = r.maxSpeed_rad_s;
+    prov.scaling = g.text;
+    curves.angleKind = AngleCurveKind::Gaussian;
+    curves.anglePeak_rad = r.peakAngle_rad;
+    curves.angleWidth_rad = r.widthSd_rad;
+    curves.tvHalfSpeed = r.tvHalfSpeed;
+    curves.tvEccentric = r.tvEccentric;
+    curves.hasPassive = true;
+    curves.passiveOneAngle_rad = r.passiveOneAngle_rad;
+    // x = rate (theta - one): x = kPassiveZero at the zero-torque angle.
+    curves.passiveRate_per_rad = kPassiveZero / (r.passiveZeroAngle_rad - r.passiveOneAngle_rad);
+  }
+  if (!src.strengthFromSet.empty()) {
+    const Strength s = strengthOf(subject, data, src.strengthFromSet, src.strengthFromRow);
+    tauIso = src.strengthFactor * s.tauIso;
+    omegaMax = s.omegaMax;
+    std::ostringstream t;
+    t << std::setprecision(4) << "unit curves " << src.row << "; strength " << src.strengthFactor
+      << " x " << src.strengthFromSet << ":" << src.strengthFromRow << " (" << s.text
+      << "), its maximal speed";
+    prov.scaling = t.str();
+  }
+  return TorqueMuscle(rule.joint + "_" + src.direction, rule.coordinate, src.direction, mapping,
+                      tauIso, omegaMax, curves, prov);
+}
+
+// ---- MuscleSet --------------------------------------------------------------------------
+
+MuscleSet MuscleSet::defaults(const Subject& subject, const std::vector<std::string>& coordinates,
+                              const fs::path& dir) {
+  const DefaultRules rules = DefaultRules::load(dir);
+  const DataSets data = DataSets::load(dir);
+  MuscleSet set;
+  set.subject_ = subject;
+  for (const auto& c : coordinates) {
+    const CoordinateRule& r = rules.rule(c);
+    if (set.hasCoordinate(c)) continue;
+    const int i = set.size();
+    set.muscles_.push_back(makeDefaultMuscle(subject, data, r, r.positive, +1, rules.beta));
+    set.muscles_.push_back(makeDefaultMuscle(subject, data, r, r.negative, -1, rules.beta));
+    set.coordinates_.push_back(c);
+    set.pairs_.emplace_back(i, i + 1);
+  }
+  return set;
+}
+
+MuscleSet MuscleSet::forSubject(const Subject& subject, const std::vector<std::string>& coordinates,
+                                const fs::path& root, bool applyFit) {
+  const fs::path dir = root / "musclemodels";
+  MuscleSet set = defaults(subject, coordinates, dir);
+  const fs::path fitted = FittedFile::pathFor(root, subject.name);
+  if (applyFit && fs::exists(fitted)) {
+    const DefaultRules rules = DefaultRules::load(dir);
+    set.applyFit(FittedFile::read(fitted, rules.allMuscleNames()), fitted);
+  }
+  return set;
+}
+
+MuscleSet MuscleSet::forModel(const Model& model, const fs::path& root, bool applyFit) {
+  std::vector<std::string> coordinates;
+  for (int i : model.actuatedDofs()) coordinates.push_back(model.dofs()[i].name);
+  return forSubject(model.subject(), coordinates, root, applyFit);
+}
+
+int MuscleSet::index(const std::string& name) const {
+  for (int i = 0; i < size(); ++i)
+    if (muscles_[i].name() == name) return i;
+  return -1;
+}
+
+const TorqueMuscle& MuscleSet::muscle(const std::string& name) const {
+  const int i = index(name);
+  if (i >= 0) return muscles_[i];
+  std::vector<std::string> names;
+  for (const auto& m : muscles_) names.push_back(m.name());
+  const std::string close = closestMatch(name, names);
+  throw InputError(
+      "muscle", name,
+      "no such torque muscle" + (close.empty() ? std::string() : " (did you mean " + close + "?)"));
+}
+
+TorqueMuscle& MuscleSet::updMuscle(const std::string& name) {
+  return muscles_[index(muscle(name).name())];
+}
+
+bool MuscleSet::hasCoordinate(const std::string& coordinate) const {
+  for (const auto& c : coordinates_)
+    if (c == coordinate) return true;
+  return false;
+}
+
+std::pair<int, int> MuscleSet::musclesOf(const std::string& coordinate) const {
+  for (size_t i = 0; i < coordinates_.size(); ++i)
+    if (coordinates_[i] == coordinate) return pairs_[i];
+  const std::string close = closestMatch(coordinate, coordinates_);
+  std::string list;
+  for (const auto& c : coordinates_) list += (list.empty() ? "" : ", ") + c;
+  throw InputError("--dof", coordinate,
+                   "not an actuated coordinate of this model" +
+                       (close.empty() ? std::string() : " (did you mean " + close + "?)") +
+                       "; it has: " + list);
+}
+
+void MuscleSet::applyFit(const FittedFile& file, const fs::path& path) {
+  for (const auto& f : file.muscles) {
+    const int i = index(f.name);
+    if (i < 0) continue;  // e.g. a 3d-only muscle in a 2d+ set
+    std::ostringstream note;
+    note << path.string() << ": fitted to " << f.motion << " at " << f.fittedAt << ", "
+         << f.solverStatus;
+    muscles_[i].setFitParameters(f.parameters, note.str());
+  }
+  fitFile_ = path;
+}
+
+// ---- Fitted files -----------------------------------------------------------------------
+
+fs::path FittedFile::pathFor(const fs::path& root, const std::string& subject) {
+  return root / "musclemodels" / "fitted" / (subject + ".toml");
+}
+
+namespace {
+double readMaybeInf(const TomlTable& t, const std::string& key) {
+  // TOML has inf; an unreachable sample before the fit gives +inf.
+  return t.number(key);
+}
+
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (c == '\n') {
+      out += "\\n";
+      continue;
+    }
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string num(double v) {
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  if (std::isnan(v)) return "nan";
+  std::ostringstream s;
+  s << std::setprecision(17) << v;
+  std::string t = s.str();
+  if (t.find_first_of(".eE") == std::string::npos) t += ".0";
+  return t;
+}
+}  // namespace
+
+FittedFile FittedFile::read(const fs::path& file, const std::vector<std::string>& known) {
+  const TomlTable f = TomlTable::parseFile(file);
+  FittedFile out;
+  f.choice("format", {"longjump-muscle-fit-1"});
+  out.subject = f.string("subject");
+  out.codeVersion = f.optionalString("code_version").value_or("");
+  if (auto muscles = f.optionalTable("muscles")) {
+    for (const std::string& name : muscles->keys()) {
+      bool ok = false;
+      for (const auto& k : known) ok = ok || k == name;
+      if (!ok) {
+        const std::string close = closestMatch(name, known);
+        muscles->fail(name, "unknown torque muscle" +
+                                (close.empty() ? std::string() : " (did you mean " + close + "?)"));
+      }
+      const TomlTable t = muscles->table(name);
+      FittedMuscle m;
+      m.name = name;
+      m.parameters.angleWidthScale = t.positive("angle_width_scale");
+      m.parameters.maxSpeedScale = t.positive("max_speed_scale");
+      m.parameters.isometricTorqueScale = t.positive("isometric_torque_scale");
+      m.parameters.passiveOffset_rad =
+          t.numberInRange("passive_offset_rad", -kPi, kPi, "an angle in rad");
+      m.parameters.passiveBlend = t.numberInRange("passive_blend", 0, 1, "a number in [0, 1]");
+      m.motion = t.string("motion");
+      m.fittedAt = t.string("fitted_at");
+      m.solverStatus = t.string("solver_status");
+      m.activationMax = t.numberInRange("a_max", 1e-3, 1, "an activation in (0, 1]");
+      m.passiveMax = t.positive("tp_max");
+      m.samples = static_cast<int>(t.numberInRange("samples", 0, 1e9, "a sample count"));
+      m.maxActivationBefore = readMaybeInf(t, "max_activation_before");
+      m.maxActivationAfter = readMaybeInf(t, "max_activation_after");
+      t.rejectUnknownKeys();
+      out.muscles.push_back(m);
+    }
+  }
+  f.rejectUnknownKeys();
+  return out;
+}
+
+void FittedFile::write(const fs::path& file) const {
+  if (file.has_parent_path()) fs::create_directories(file.parent_path());
+  std::ostringstream s;
+  s << "# Torque-muscle parameters fitted to the athlete \"" << subject
+    << "\" by `longjump fit-muscles` (docs/muscle.md, \"The per-athlete fit\").\n"
+    << "# Per muscle: the five fitted parameters relative to the defaults of\n"
+    << "# musclemodels/defaults.toml, and their provenance (motion, time, Ipopt status,\n"
+    << "# activation bound a_max and passive bound tp_max, largest activation needed\n"
+    << "# before and after the fit).\n"
+    << "format = \"longjump-muscle-fit-1\"\n"
+    << "subject = " << quoted(subject) << "\n";
+  if (!codeVersion.empty()) s << "code_version = " << quoted(codeVersion) << "\n";
+  for (const auto& m : muscles) {
+    s << "\n[muscles." << m.name << "]\n"
+      << "angle_width_scale = " << num(m.parameters.angleWidthScale) << "\n"
+      << "max_speed_scale = " << num(m.parameters.maxSpeedScale) << "\n"
+      << "isometric_torque_scale = " << num(m.parameters.isometricTorqueScale) << "\n"
+      << "passive_offset_rad = " << num(m.parameters.passiveOffset_rad) << "\n"
+      << "passive_blend = " << num(m.parameters.passiveBlend) << "\n"
+      << "motion = " << quoted(m.motion) << "\n"
+      << "fitted_at = " << quoted(m.fittedAt) << "\n"
+      << "solver_status = " << quoted(m.solverStatus) << "\n"
+      << "a_max = " << num(m.activationMax) << "\n"
+      << "tp_max = " << num(m.passiveMax) << "\n"
+      << "samples = " << m.samples << "\n"
+      << "max_activation_before = " << num(m.maxActivationBefore) << "\n"
+      << "max_activation_after = " << num(m.maxActivationAfter) << "\n";
+  }
+  std::ofstream out(file);
+  if (!out) throw InputError(file.string(), "", "cannot write the fitted muscle file");
+  out << s.str();
+  if (!out) throw InputError(file.string(), "", "error while writing the fitted muscle file");
+}
+
+void FittedFile::merge(const FittedMuscle& m) {
+  for (auto& e : muscles)
+    if (e.name == m.name) {
+      e = m;
+      return;
+    }
+  muscles.push_back(m);
+}
+
+const FittedMuscle* FittedFile::find(const std::string& name) const {
+  for (const auto& e : muscles)
+    if (e.name == name) return &e;
+  return nullptr;
+}
+
+}  // namespace longjump::muscle

@@ -1,0 +1,145 @@
+#include "muscle/torque_limits.hpp"
+
+#include <algorithm>
+#include <limits>
+
+#include "common/error.hpp"
+#include "model/model.hpp"
+
+namespace longjump::muscle {
+
+TorqueLimits::TorqueLimits(const MuscleSet& set, const std::vector<std::string>& coordinates,
+                           std::vector<int> qIndex)
+    : qIndex_(std::move(qIndex)), names_(coordinates) {
+  checkSize("TorqueLimits: q indices", static_cast<long>(coordinates.size()),
+            static_cast<long>(qIndex_.size()));
+  for (const auto& c : coordinates) {
+    const auto [p, n] = set.musclesOf(c);
+    pos_.push_back(set.muscles()[p]);
+    neg_.push_back(set.muscles()[n]);
+  }
+}
+
+namespace {
+std::vector<std::string> actuatedNames(const Model& model) {
+  std::vector<std::string> names;
+  for (int i : model.actuatedDofs()) names.push_back(model.dofs()[i].name);
+  return names;
+}
+}  // namespace
+
+TorqueLimits::TorqueLimits(const MuscleSet& set, const Model& model)
+    : TorqueLimits(set, actuatedNames(model), model.actuatedDofs()) {}
+
+std::pair<double, double> TorqueLimits::bounds(int k, double q, double qdot) const {
+  const MuscleTorque p = pos_[k].torque(q, qdot, 1.0);
+  const MuscleTorque n = neg_[k].torque(q, qdot, 1.0);
+  return {n.tau + p.passive, p.tau + n.passive};
+}
+
+void TorqueLimits::calc(const Eigen::Ref<const Eigen::VectorXd>& q,
+                        const Eigen::Ref<const Eigen::VectorXd>& qdot,
+                        Eigen::Ref<Eigen::VectorXd> tauMin,
+                        Eigen::Ref<Eigen::VectorXd> tauMax) const {
+  const int n = size();
+  LONGJUMP_ASSERT(tauMin.size() == n && tauMax.size() == n, "TorqueLimits::calc output sizes");
+  for (int k = 0; k < n; ++k) {
+    const int i = qIndex_[k];
+    LONGJUMP_ASSERT(i < q.size() && i < qdot.size(), "TorqueLimits::calc: q too short");
+    const auto [lo, hi] = bounds(k, q[i], qdot[i]);
+    tauMin[k] = lo;
+    tauMax[k] = hi;
+  }
+}
+
+void TorqueLimits::calcDiff(const Eigen::Ref<const Eigen::VectorXd>& q,
+                            const Eigen::Ref<const Eigen::VectorXd>& qdot,
+                            Eigen::Ref<Eigen::VectorXd> tauMin, Eigen::Ref<Eigen::VectorXd> tauMax,
+                            Eigen::Ref<Eigen::VectorXd> dMin_dq,
+                            Eigen::Ref<Eigen::VectorXd> dMin_dqdot,
+                            Eigen::Ref<Eigen::VectorXd> dMax_dq,
+                            Eigen::Ref<Eigen::VectorXd> dMax_dqdot) const {
+  const int n = size();
+  LONGJUMP_ASSERT(tauMin.size() == n && tauMax.size() == n && dMin_dq.size() == n &&
+                      dMin_dqdot.size() == n && dMax_dq.size() == n && dMax_dqdot.size() == n,
+                  "TorqueLimits::calcDiff output sizes");
+  for (int k = 0; k < n; ++k) {
+    const int i = qIndex_[k];
+    LONGJUMP_ASSERT(i < q.size() && i < qdot.size(), "TorqueLimits::calcDiff: q too short");
+    const MuscleTorque p = pos_[k].torque(q[i], qdot[i], 1.0);
+    const MuscleTorque m = neg_[k].torque(q[i], qdot[i], 1.0);
+    tauMax[k] = p.tau + m.passive;
+    dMax_dq[k] = p.dtau_dq + m.dpassive_dq;
+    dMax_dqdot[k] = p.dtau_dqdot + m.dpassive_dqdot;
+    tauMin[k] = m.tau + p.passive;
+    dMin_dq[k] = m.dtau_dq + p.dpassive_dq;
+    dMin_dqdot[k] = m.dtau_dqdot + p.dpassive_dqdot;
+  }
+}
+
+TorqueBoundConstraint::TorqueBoundConstraint(TorqueLimits limits, int nq, int qOffset,
+                                             int qdotOffset, int tauOffset)
+    : limits_(std::move(limits)), nq_(nq) {
+  qOff_ = qOffset < 0 ? 0 : qOffset;
+  qdotOff_ = qdotOffset < 0 ? nq : qdotOffset;
+  tauOff_ = tauOffset < 0 ? 2 * nq : tauOffset;
+  nx_ = std::max({qOff_ + nq, qdotOff_ + nq, tauOff_ + limits_.size()});
+  for (int i : limits_.qIndex())
+    LONGJUMP_ASSERT(i >= 0 && i < nq, "TorqueBoundConstraint: q index out of range");
+}
+
+std::vector<std::pair<int, int>> TorqueBoundConstraint::jacobianStructure() const {
+  std::vector<std::pair<int, int>> s;
+  const int n = limits_.size();
+  s.reserve(3 * 2 * n);
+  for (int half = 0; half < 2; ++half)
+    for (int k = 0; k < n; ++k) {
+      const int row = half * n + k, i = limits_.qIndex()[k];
+      s.emplace_back(row, qOff_ + i);
+      s.emplace_back(row, qdotOff_ + i);
+      s.emplace_back(row, tauOff_ + k);
+    }
+  return s;
+}
+
+void TorqueBoundConstraint::eval(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                 Eigen::Ref<Eigen::VectorXd> g) const {
+  const int n = limits_.size();
+  checkSize("TorqueBoundConstraint: x", nx_, x.size());
+  checkSize("TorqueBoundConstraint: g", 2 * n, g.size());
+  for (int k = 0; k < n; ++k) {
+    const int i = limits_.qIndex()[k];
+    const auto [lo, hi] = limits_.bounds(k, x[qOff_ + i], x[qdotOff_ + i]);
+    const double tau = x[tauOff_ + k];
+    g[k] = tau - lo;
+    g[n + k] = hi - tau;
+  }
+}
+
+void TorqueBoundConstraint::evalWithJacobian(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                             Eigen::Ref<Eigen::VectorXd> g,
+                                             Eigen::Ref<Eigen::VectorXd> jac) const {
+  const int n = limits_.size();
+  checkSize("TorqueBoundConstraint: x", nx_, x.size());
+  checkSize("TorqueBoundConstraint: g", 2 * n, g.size());
+  checkSize("TorqueBoundConstraint: Jacobian values", 6 * n, jac.size());
+  for (int k = 0; k < n; ++k) {
+    const int i = limits_.qIndex()[k];
+    const double q = x[qOff_ + i], qd = x[qdotOff_ + i], tau = x[tauOff_ + k];
+    const MuscleTorque p = limits_.positiveMuscle(k).torque(q, qd, 1.0);
+    const MuscleTorque m = limits_.negativeMuscle(k).torque(q, qd, 1.0);
+    // Lower row: tau - tau_min
+    g[k] = tau - (m.tau + p.passive);
+    jac[3 * k + 0] = -(m.dtau_dq + p.dpassive_dq);
+    jac[3 * k + 1] = -(m.dtau_dqdot + p.dpassive_dqdot);
+    jac[3 * k + 2] = 1.0;
+    // Upper row: tau_max - tau
+    const int r = 3 * (n + k);
+    g[n + k] = (p.tau + m.passive) - tau;
+    jac[r + 0] = p.dtau_dq + m.dpassive_dq;
+    jac[r + 1] = p.dtau_dqdot + m.dpassive_dqdot;
+    jac[r + 2] = -1.0;
+  }
+}
+
+}  // namespace longjump::muscle

@@ -1,0 +1,93 @@
+#pragma once
+// Angle- and velocity-dependent joint torque bounds for the OCP (paper: "the limits on the
+// joint torques are set for each node based on the current joint angle and angular
+// velocity"), one pair per actuated coordinate:
+//
+//   tau_max(q, qdot) = positive muscle at a = 1 + negative muscle at a = 0 (its passive part)
+//   tau_min(q, qdot) = negative muscle at a = 1 + positive muscle at a = 0
+//
+// where the positive muscle turns q positive (docs/coordinates.md) and every muscle torque
+// is signed in our convention. Each bound depends on its own coordinate only, so the
+// Jacobian is diagonal: d tau_max[k] / d q[dof(k)] and d tau_max[k] / d qdot[dof(k)].
+// Evaluation is allocation-free and vectorised over all actuated coordinates of a model.
+#include <Eigen/Core>
+#include <utility>
+#include <vector>
+
+#include "muscle/muscle_set.hpp"
+
+namespace longjump::muscle {
+
+class TorqueLimits {
+ public:
+  TorqueLimits() = default;
+  /// One entry per coordinate in `coordinates` (actuator order), `qIndex[k]` its index into
+  /// q. Throws InputError if the set lacks a coordinate.
+  TorqueLimits(const MuscleSet& set, const std::vector<std::string>& coordinates,
+               std::vector<int> qIndex);
+  /// For every actuated coordinate of a model, in actuator order (tau's order).
+  TorqueLimits(const MuscleSet& set, const Model& model);
+
+  int size() const { return static_cast<int>(qIndex_.size()); }
+  /// Indices into q (and qdot) of the bounded coordinates, in actuator order.
+  const std::vector<int>& qIndex() const { return qIndex_; }
+  const std::vector<std::string>& coordinates() const { return names_; }
+  const TorqueMuscle& positiveMuscle(int k) const { return pos_[k]; }
+  const TorqueMuscle& negativeMuscle(int k) const { return neg_[k]; }
+
+  /// tau_min, tau_max (size size()) from the full q, qdot (size >= max qIndex + 1).
+  void calc(const Eigen::Ref<const Eigen::VectorXd>& q,
+            const Eigen::Ref<const Eigen::VectorXd>& qdot, Eigen::Ref<Eigen::VectorXd> tauMin,
+            Eigen::Ref<Eigen::VectorXd> tauMax) const;
+  /// The same with the diagonal partials (each of size size()).
+  void calcDiff(const Eigen::Ref<const Eigen::VectorXd>& q,
+                const Eigen::Ref<const Eigen::VectorXd>& qdot, Eigen::Ref<Eigen::VectorXd> tauMin,
+                Eigen::Ref<Eigen::VectorXd> tauMax, Eigen::Ref<Eigen::VectorXd> dMin_dq,
+                Eigen::Ref<Eigen::VectorXd> dMin_dqdot, Eigen::Ref<Eigen::VectorXd> dMax_dq,
+                Eigen::Ref<Eigen::VectorXd> dMax_dqdot) const;
+
+  /// One coordinate: (tau_min, tau_max) at (q, qdot) of that coordinate.
+  std::pair<double, double> bounds(int k, double q, double qdot) const;
+
+ private:
+  std::vector<int> qIndex_;
+  std::vector<std::string> names_;
+  std::vector<TorqueMuscle> pos_, neg_;
+};
+
+/// The bounds as a node path constraint for the OCP engine, on a node state
+/// x = (q, qdot, tau) laid out at given offsets (defaults: [q | qdot | tau], tau in
+/// actuator order):
+///
+///   g(x) = [ tau - tau_min(q, qdot) ;  tau_max(q, qdot) - tau ]  >= 0     (2 nA rows)
+///
+/// Sparse Jacobian with 3 entries per row (d/d q_dof, d/d qdot_dof, d/d tau_k) in the
+/// order of jacobianStructure(). Allocation-free evaluation.
+class TorqueBoundConstraint {
+ public:
+  TorqueBoundConstraint() = default;
+  /// nq: size of q and of qdot; offsets into x (defaults -1: q at 0, qdot at nq, tau at 2 nq).
+  TorqueBoundConstraint(TorqueLimits limits, int nq, int qOffset = -1, int qdotOffset = -1,
+                        int tauOffset = -1);
+
+  int rows() const { return 2 * limits_.size(); }
+  int stateSize() const { return nx_; }
+  const TorqueLimits& limits() const { return limits_; }
+  /// Lower bounds 0, upper +inf for every row.
+  static constexpr double lowerBound() { return 0.0; }
+
+  /// (row, column into x) of every Jacobian entry, 3 per row.
+  std::vector<std::pair<int, int>> jacobianStructure() const;
+  int jacobianNonZeros() const { return 3 * rows(); }
+
+  void eval(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> g) const;
+  /// g and the Jacobian values (order of jacobianStructure()).
+  void evalWithJacobian(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> g,
+                        Eigen::Ref<Eigen::VectorXd> jacobianValues) const;
+
+ private:
+  TorqueLimits limits_;
+  int nq_ = 0, nx_ = 0, qOff_ = 0, qdotOff_ = 0, tauOff_ = 0;
+};
+
+}  // namespace longjump::muscle
