@@ -341,9 +341,23 @@ fs::path FittedFile::pathFor(const fs::path& root, const std::string& subject) {
 }
 
 namespace {
-double readMaybeInf(const TomlTable& t, const std::string& key) {
-  // TOML has inf; an unreachable sample before the fit gives +inf.
-  return t.number(key);
+// The largest activation needed is +inf when a sample is out of reach (t_A t_V = 0): such
+// a value is written as the string "unreachable".
+double readActivation(const TomlTable& t, const std::string& key) {
+  try {
+    return t.number(key);
+  } catch (const InputError&) {
+    if (t.has(key) && t.string(key) == "unreachable")
+      return std::numeric_limits<double>::infinity();
+    t.fail(key, "expected an activation or \"unreachable\"");
+  }
+}
+
+std::string activationText(double v) {
+  if (std::isinf(v) && v > 0) return "\"unreachable\"";
+  std::ostringstream s;
+  s << std::setprecision(17) << v;
+  return s.str();
 }
 
 std::string quoted(const std::string& s) {
@@ -400,8 +414,8 @@ FittedFile FittedFile::read(const fs::path& file, const std::vector<std::string>
       m.activationMax = t.numberInRange("a_max", 1e-3, 1, "an activation in (0, 1]");
       m.passiveMax = t.positive("tp_max");
       m.samples = static_cast<int>(t.numberInRange("samples", 0, 1e9, "a sample count"));
-      m.maxActivationBefore = readMaybeInf(t, "max_activation_before");
-      m.maxActivationAfter = readMaybeInf(t, "max_activation_after");
+      m.maxActivationBefore = readActivation(t, "max_activation_before");
+      m.maxActivationAfter = readActivation(t, "max_activation_after");
       t.rejectUnknownKeys();
       out.muscles.push_back(m);
     }
@@ -435,8 +449,8 @@ void FittedFile::write(const fs::path& file) const {
       << "a_max = " << num(m.activationMax) << "\n"
       << "tp_max = " << num(m.passiveMax) << "\n"
       << "samples = " << m.samples << "\n"
-      << "max_activation_before = " << num(m.maxActivationBefore) << "\n"
-      << "max_activation_after = " << num(m.maxActivationAfter) << "\n";
+      << "max_activation_before = " << activationText(m.maxActivationBefore) << "\n"
+      << "max_activation_after = " << activationText(m.maxActivationAfter) << "\n";
   }
   std::ofstream out(file);
   if (!out) throw InputError(file.string(), "", "cannot write the fitted muscle file");
