@@ -1,6 +1,284 @@
-// Placeholder until this command lands; it registers nothing.
+// `longjump simulate`: integrates a phase sequence (flight, touchdown impact maps,
+// single-point contacts) with given torques and writes the trajectory as CSV: the tool to
+// look at the dynamics by eye (scripts/plot_stick_figure.py draws it).
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
 #include "app/commands.hpp"
+#include "common/error.hpp"
+#include "common/paths.hpp"
+#include "dynamics/multibody_dynamics.hpp"
+#include "dynamics/simulator.hpp"
+#include "io/table.hpp"
+#include "model/workspace.hpp"
 
 namespace longjump::app {
-void addSimulateCommand(CLI::App& /*app*/, const GlobalOptions& /*global*/) {}
+
+namespace {
+
+struct Options {
+  std::string subject;
+  std::string variant = "2d+";
+  std::string phases = "flight";
+  std::string duration = "1.0";
+  std::string torques = "zero";
+  std::string initial;
+  std::string output = "simulation.csv";
+  double height = 0.05;
+  double speed = 0.0;
+  double output_interval = 1e-3;
+  double rtol = 1e-8;
+  std::string method = "bdf";
+  bool json = false;
+};
+
+/// Per-phase maximal durations from "T" (the whole simulation) or "T0,T1,..." (one per phase;
+/// touchdown phases take 0).
+void applyDurations(const std::string& text, std::vector<SimulationPhase>& phases,
+                    SimulationOptions& opt) {
+  std::vector<double> values;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    auto v = parseNumber(item);
+    if (!v || !(*v >= 0) || !std::isfinite(*v))
+      throw InputError("", "--duration", "expected non-negative seconds, got \"" + item + "\"");
+    values.push_back(*v);
+  }
+  if (values.size() == 1) {
+    opt.total_duration_s = values[0];
+    return;
+  }
+  if (values.size() != phases.size())
+    throw InputError("", "--duration",
+                     "expected one total duration or one per phase (" +
+                         std::to_string(phases.size()) + "), got " + std::to_string(values.size()));
+  double total = 0;
+  for (size_t i = 0; i < phases.size(); ++i) {
+    phases[i].max_duration = values[i];
+    total += values[i];
+  }
+  opt.total_duration_s = total;
+}
+
+/// Torques from a CSV with a time column ("t" or "time") and one "<actuator>_tau" column
+/// per actuator (missing actuators are zero), linearly interpolated, held outside the range.
+TorqueFunction torquesFrom(const std::string& spec, const Model& model) {
+  const int nact = model.numActuated();
+  if (spec == "zero") return [](double, Eigen::Ref<Eigen::VectorXd> tau) { tau.setZero(); };
+  Table table = Table::readCsv(spec);
+  table.checkFinite();
+  const std::string timeName = table.hasColumn("t") ? "t" : "time";
+  table.checkIncreasing(timeName);
+  Eigen::VectorXd time = table.column(timeName);
+  Eigen::MatrixXd values = Eigen::MatrixXd::Zero(table.rows(), nact);
+  int found = 0;
+  const auto names = model.actuatorNames();
+  for (int k = 0; k < nact; ++k) {
+    const std::string col = motion_columns::tau(names[k]);
+    if (table.hasColumn(col)) {
+      values.col(k) = table.column(col);
+      ++found;
+    }
+  }
+  if (found == 0)
+    throw InputError(spec, "",
+                     "no torque column found: expected columns named <actuator>_tau, "
+                     "e.g. " +
+                         motion_columns::tau(names[0]));
+  return [time, values](double t, Eigen::Ref<Eigen::VectorXd> tau) {
+    const long n = time.size();
+    if (t <= time[0]) {
+      tau = values.row(0).transpose();
+      return;
+    }
+    if (t >= time[n - 1]) {
+      tau = values.row(n - 1).transpose();
+      return;
+    }
+    long i = std::upper_bound(time.data(), time.data() + n, t) - time.data() - 1;
+    double w = (t - time[i]) / (time[i + 1] - time[i]);
+    tau = ((1 - w) * values.row(i) + w * values.row(i + 1)).transpose();
+  };
+}
+
+/// Initial state: the last row of a CSV with q by DOF name and optional <dof>_qdot columns
+/// (for instance an earlier simulation's output), or the reference posture lifted so that the
+/// lowest point is `height` above the ground, moving forward at `speed`.
+void initialState(const Options& o, const Model& model, Eigen::VectorXd& q, Eigen::VectorXd& qd) {
+  q = model.referenceQ();
+  qd = Eigen::VectorXd::Zero(model.nq());
+  if (!o.initial.empty()) {
+    Table t = Table::readCsv(o.initial);
+    t.checkFinite();
+    if (t.rows() == 0) throw InputError(o.initial, "", "no rows");
+    std::vector<std::string> missing;
+    for (int i = 0; i < model.nq(); ++i) {
+      const std::string& name = model.dofs()[i].name;
+      if (!t.hasColumn(name)) {
+        missing.push_back(name);
+        continue;
+      }
+      q[i] = t(t.rows() - 1, t.columnIndex(name));
+      if (t.hasColumn(motion_columns::qdot(name)))
+        qd[i] = t(t.rows() - 1, t.columnIndex(motion_columns::qdot(name)));
+    }
+    if (!missing.empty()) {
+      std::string list;
+      for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
+      throw InputError(o.initial, "",
+                       "missing coordinate columns for " + model.name() + ": " + list);
+    }
+    return;
+  }
+  ModelWorkspace ws(model);
+  ws.setQ(q);
+  double lowest = 1e9;
+  for (size_t p = 0; p < model.points().size(); ++p)
+    lowest = std::min(lowest, ws.pointPosition(static_cast<int>(p)).z());
+  q[model.dofIndex("pelvis_tz")] += o.height - lowest;
+  qd[model.dofIndex("pelvis_tx")] = o.speed;
+}
+
+/// The trajectory, plus world positions of every segment origin (joint centre) and named
+/// point so that plots need no kinematics of their own.
+Table trajectoryTable(const Model& model, const SimulationResult& r) {
+  std::vector<std::string> names = {"t", "phase"};
+  for (const auto& d : model.dofs()) names.push_back(d.name);
+  for (const auto& d : model.dofs()) names.push_back(motion_columns::qdot(d.name));
+  for (const auto& a : model.actuatorNames()) names.push_back(motion_columns::tau(a));
+  for (const char* c :
+       {"com_x", "com_y", "com_z", "com_vx", "com_vy", "com_vz", "grf_x", "grf_y", "grf_z"})
+    names.push_back(c);
+  const int base = static_cast<int>(names.size());
+  for (const auto& g : model.segments())
+    for (const char* a : {"_origin_x", "_origin_y", "_origin_z"}) names.push_back(g.name + a);
+  for (const auto& p : model.points())
+    for (const char* a : {"_x", "_y", "_z"}) names.push_back(p.name + a);
+  Eigen::MatrixXd data(r.samples.size(), names.size());
+  ModelWorkspace ws(model);
+  for (size_t i = 0; i < r.samples.size(); ++i) {
+    const auto& s = r.samples[i];
+    Eigen::RowVectorXd row(names.size());
+    row.head(base) << s.t, s.phase, s.q.transpose(), s.qdot.transpose(), s.tau.transpose(),
+        s.com.transpose(), s.com_velocity.transpose(), s.grf.transpose();
+    ws.setQ(s.q);
+    int c = base;
+    for (size_t g = 0; g < model.segments().size(); ++g, c += 3)
+      row.segment<3>(c) = ws.segmentOrigin(static_cast<int>(g)).transpose();
+    for (size_t p = 0; p < model.points().size(); ++p, c += 3)
+      row.segment<3>(c) = ws.pointPosition(static_cast<int>(p)).transpose();
+    data.row(i) = row;
+  }
+  Table t(names, data);
+  std::string tree = "segments:";
+  for (const auto& g : model.segments()) tree += " " + g.name + "<" + g.parent;
+  std::string points = "points:";
+  for (const auto& p : model.points()) points += " " + p.name + "@" + p.segment;
+  std::string legend = "phases:";
+  for (size_t k = 0; k < r.phases.size(); ++k)
+    legend += " " + std::to_string(k) + "=" + r.phases[k].phase.label();
+  t.comments = {"longjump simulate: " + model.name(), legend, tree, points,
+                "units: s, rad, m, rad/s, m/s, N m, N; grf is the ground reaction force on the "
+                "athlete; *_origin_* are joint centres, world frame"};
+  return t;
+}
+
+}  // namespace
+
+void addSimulateCommand(CLI::App& app, const GlobalOptions& global) {
+  auto o = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand(
+      "simulate", "integrate a phase sequence with given torques and write the trajectory (CSV)");
+  cmd->add_option("--subject", o->subject, "subject name or file")->required();
+  cmd->add_option("--variant", o->variant, "3d or 2d+")
+      ->check(CLI::IsMember({"3d", "2d+"}))
+      ->capture_default_str();
+  cmd->add_option("--phases", o->phases,
+                  "comma-separated phases: flight, touchdown:POINT, contact:POINT; a flight "
+                  "followed by a touchdown ends when the point reaches the ground, a contact when "
+                  "the vertical force vanishes")
+      ->capture_default_str();
+  cmd->add_option("--duration", o->duration,
+                  "seconds: one total, or one maximum per phase (T0,T1,...)")
+      ->capture_default_str();
+  cmd->add_option(
+         "--torques", o->torques,
+         "zero, or a CSV with t (or time) and <actuator>_tau columns (linear interpolation)")
+      ->capture_default_str();
+  cmd->add_option("--initial", o->initial,
+                  "CSV whose last row gives q (by DOF name) and <dof>_qdot; default: the reference "
+                  "posture --height above the ground moving at --speed");
+  cmd->add_option("--height", o->height, "default initial state: lowest point above ground (m)")
+      ->capture_default_str();
+  cmd->add_option("--speed", o->speed, "default initial state: forward speed (m/s)")
+      ->capture_default_str();
+  cmd->add_option("--output-interval", o->output_interval, "sampling of the CSV (s)")
+      ->capture_default_str();
+  cmd->add_option("--rtol", o->rtol, "CVODES relative and absolute tolerance")
+      ->capture_default_str();
+  cmd->add_option("--method", o->method, "bdf (robust) or adams (cheaper in smooth flight)")
+      ->check(CLI::IsMember({"bdf", "adams"}))
+      ->capture_default_str();
+  cmd->add_option("-o,--output", o->output, "output CSV")->capture_default_str();
+  cmd->add_flag("--json", o->json, "print the summary as one JSON object");
+  cmd->callback([o, &global]() {
+    Subject subject = loadSubject(resolveSubjectFile(o->subject, global.root));
+    Model model = Model::build(subject, parseVariant(o->variant));
+    std::vector<SimulationPhase> phases = parsePhaseSequence(o->phases, model);
+    SimulationOptions opt;
+    applyDurations(o->duration, phases, opt);
+    opt.output_interval_s = o->output_interval;
+    opt.relative_tolerance = opt.absolute_tolerance = o->rtol;
+    opt.method = o->method == "adams" ? IntegrationMethod::Adams : IntegrationMethod::Bdf;
+    Eigen::VectorXd q0, qd0;
+    initialState(*o, model, q0, qd0);
+    MultibodyDynamics dyn(model);
+    SimulationResult r = simulatePhases(dyn, phases, q0, qd0, torquesFrom(o->torques, model), opt);
+    trajectoryTable(model, r).writeCsv(o->output);
+
+    nlohmann::json j;
+    j["model"] = model.name();
+    j["output"] = o->output;
+    j["samples"] = r.samples.size();
+    for (const auto& p : r.phases) {
+      nlohmann::json ph = {{"phase", p.phase.label()},
+                           {"t_start_s", p.t_start},
+                           {"t_end_s", p.t_end},
+                           {"end", p.end_reason}};
+      if (p.impulse.size() > 0) {
+        std::vector<double> imp(p.impulse.data(), p.impulse.data() + p.impulse.size());
+        ph["impulse_Ns"] = imp;
+      }
+      j["phases"].push_back(ph);
+    }
+    const auto& last = r.samples.back();
+    j["final_com_m"] = {last.com.x(), last.com.y(), last.com.z()};
+    j["final_com_velocity_m_s"] = {last.com_velocity.x(), last.com_velocity.y(),
+                                   last.com_velocity.z()};
+    if (o->json) {
+      std::cout << j.dump(2) << "\n";
+      return;
+    }
+    std::printf("simulated %s: %zu samples -> %s\n", model.name().c_str(), r.samples.size(),
+                o->output.c_str());
+    for (const auto& p : r.phases) {
+      std::printf("  %-20s %8.4f s .. %8.4f s  (%s)", p.phase.label().c_str(), p.t_start, p.t_end,
+                  p.end_reason.c_str());
+      if (p.impulse.size() > 0) {
+        std::printf("  impulse");
+        for (int i = 0; i < p.impulse.size(); ++i) std::printf(" %.3f", p.impulse[i]);
+        std::printf(" N s");
+      }
+      std::printf("\n");
+    }
+    std::printf("  final CoM (%.4f, %.4f, %.4f) m, velocity (%.4f, %.4f, %.4f) m/s\n", last.com.x(),
+                last.com.y(), last.com.z(), last.com_velocity.x(), last.com_velocity.y(),
+                last.com_velocity.z());
+  });
+}
+
 }  // namespace longjump::app

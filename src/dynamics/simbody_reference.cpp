@@ -66,7 +66,9 @@ void SimbodyReferenceSystem::calcAcceleration(const Eigen::Ref<const Eigen::Vect
   if (contactForce && contact_) {
     contactForce->resize(contact_->size());
     if (ball_) {
-      SimTK::Vec3 f = ball_->getBallReactionForceOnBody2(state_);
+      // Body 1 is Ground, so this is in world axes. Its sign is that of the force on the
+      // athlete (checked against Newton's law for the whole body in test_dynamics).
+      SimTK::Vec3 f = ball_->getBallReactionForceOnBody1(state_);
       for (int r = 0; r < 3; ++r) (*contactForce)[r] = f[r];
     } else {
       // PointInPlane's multiplier is minus the force along the normal (PITFALLS.md;

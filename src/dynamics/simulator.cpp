@@ -5,6 +5,7 @@
 #include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <cmath>
 #include <sstream>
@@ -139,23 +140,27 @@ SimulationResult simulatePhases(MultibodyDynamics& dyn, const std::vector<Simula
   SUNContext ctx = nullptr;
   check(SUNContext_Create(nullptr, &ctx), "context");
   N_Vector y = N_VNew_Serial(2 * n, ctx);
-  SUNMatrix A = SUNDenseMatrix(2 * n, 2 * n, ctx);
-  SUNLinearSolver LS = SUNLinSol_Dense(y, A, ctx);
-  void* mem = CVodeCreate(CV_BDF, ctx);
+  const bool bdf = opt.method == IntegrationMethod::Bdf;
+  SUNMatrix A = bdf ? SUNDenseMatrix(2 * n, 2 * n, ctx) : nullptr;
+  SUNLinearSolver LS = bdf ? SUNLinSol_Dense(y, A, ctx) : nullptr;
+  SUNNonlinearSolver NLS = bdf ? nullptr : SUNNonlinSol_FixedPoint(y, 0, ctx);
+  void* mem = CVodeCreate(bdf ? CV_BDF : CV_ADAMS, ctx);
   struct Cleanup {
     void*& mem;
     N_Vector& y;
     SUNMatrix& A;
     SUNLinearSolver& LS;
+    SUNNonlinearSolver& NLS;
     SUNContext& ctx;
     ~Cleanup() {
       CVodeFree(&mem);
-      SUNLinSolFree(LS);
-      SUNMatDestroy(A);
+      if (LS) SUNLinSolFree(LS);
+      if (A) SUNMatDestroy(A);
+      if (NLS) SUNNonlinSolFree(NLS);
       N_VDestroy(y);
       SUNContext_Free(&ctx);
     }
-  } cleanup{mem, y, A, LS, ctx};
+  } cleanup{mem, y, A, LS, NLS, ctx};
 
   Integration I;
   I.dyn = &dyn;
@@ -223,7 +228,10 @@ SimulationResult simulatePhases(MultibodyDynamics& dyn, const std::vector<Simula
       check(CVodeInit(mem, rhs, t, y), "init");
       check(CVodeSetUserData(mem, &I), "user data");
       check(CVodeSStolerances(mem, opt.relative_tolerance, opt.absolute_tolerance), "tolerances");
-      check(CVodeSetLinearSolver(mem, LS, A), "linear solver");
+      if (bdf)
+        check(CVodeSetLinearSolver(mem, LS, A), "linear solver");
+      else
+        check(CVodeSetNonlinearSolver(mem, NLS), "nonlinear solver");
       check(CVodeSetMaxNumSteps(mem, opt.max_steps_per_phase), "max steps");
       initialized = true;
     } else {

@@ -31,7 +31,13 @@ std::vector<SimulationPhase> parsePhaseSequence(const std::string& spec, const M
 /// tau(t), one entry per actuator.
 using TorqueFunction = std::function<void(double t, Eigen::Ref<Eigen::VectorXd> tau)>;
 
+enum class IntegrationMethod {
+  Bdf,    ///< BDF with dense Newton: robust for the stiff RSP spring and contact phases
+  Adams,  ///< Adams-Moulton with functional iteration: cheaper for smooth flight
+};
+
 struct SimulationOptions {
+  IntegrationMethod method = IntegrationMethod::Bdf;
   double relative_tolerance = 1e-9;
   double absolute_tolerance = 1e-9;
   double output_interval_s = 1e-3;  ///< sampling of the written trajectory

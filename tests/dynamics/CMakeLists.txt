@@ -1,1 +1,1 @@
-# tests of the dynamics layer are added here
+longjump_add_test(test_dynamics SOURCES test_dynamics.cpp LIBS longjump_dynamics)
