@@ -1,2 +1,14 @@
 # The OCP engine knows nothing of biomechanics: it depends on common only.
-longjump_add_layer(ocp SOURCES layer.cpp DEPS longjump_common)
+longjump_add_layer(ocp SOURCES
+  functions.cpp
+  problem.cpp
+  iterate.cpp
+  transcription.cpp
+  detail/layout.cpp
+  detail/integrator.cpp
+  detail/evaluator.cpp
+  detail/thread_pool.cpp
+  detail/hessian.cpp
+  solver.cpp
+  examples.cpp
+  DEPS longjump_common)

@@ -107,8 +107,8 @@ class MultipleShooting {
 
   /// Internal structure for the solver's Hessian approximations.
   const detail::Layout& layout() const;
-  /// Per-element objective gradient values of the last evalDerivatives (internal).
-  const Eigen::VectorXd& lastGradientParts() const;
+  /// The evaluator with the per-part results of the last evaluation (internal).
+  const detail::Evaluator& evaluator() const;
 
  private:
   std::unique_ptr<detail::Layout> layout_;

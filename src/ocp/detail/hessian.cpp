@@ -1,0 +1,160 @@
+#include "ocp/detail/hessian.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+namespace longjump::ocp::detail {
+
+namespace {
+long long key(int r, int c) { return (static_cast<long long>(r) << 32) | static_cast<unsigned>(c); }
+}  // namespace
+
+BlockHessian::BlockHessian(const Layout& L, bool gaussNewton) : L_(L), gaussNewton_(gaussNewton) {
+  std::unordered_map<long long, int> map;
+  auto idx = [&](int r, int c) {
+    if (r < c) std::swap(r, c);
+    auto [it, inserted] = map.emplace(key(r, c), static_cast<int>(rows_.size()));
+    if (inserted) {
+      rows_.push_back(r);
+      cols_.push_back(c);
+    }
+    return it->second;
+  };
+  const int ne = static_cast<int>(L.elements.size());
+  B_.resize(ne);
+  initialised_.assign(ne, false);
+  hessIndex_.resize(ne);
+  blockLocal_.resize(L.blocks.size());
+  partLocal_.resize(L.parts.size());
+  gnIndex_.resize(L.parts.size());
+  for (int e = 0; e < ne; ++e) {
+    const Element& el = L.elements[e];
+    const int m = static_cast<int>(el.vars.size());
+    B_[e] = Eigen::MatrixXd::Zero(m, m);
+    for (int a = 0; a < m; ++a) B_[e](a, a) = 1.0 / (L.zs[el.vars[a]] * L.zs[el.vars[a]]);
+    for (int a = 0; a < m; ++a)
+      for (int b = 0; b <= a; ++b) hessIndex_[e].push_back(idx(el.vars[a], el.vars[b]));
+    auto local = [&](const std::vector<int>& cols) {
+      std::vector<int> out;
+      for (int c : cols)
+        out.push_back(static_cast<int>(std::lower_bound(el.vars.begin(), el.vars.end(), c) -
+                                       el.vars.begin()));
+      return out;
+    };
+    for (int b : el.blocks) blockLocal_[b] = local(L.blocks[b].cols);
+    for (int p : el.parts) partLocal_[p] = local(L.parts[p].cols);
+  }
+  if (gaussNewton_)
+    for (size_t p = 0; p < L.parts.size(); ++p) {
+      if (!L.parts[p].leastSquares) continue;
+      const auto& cols = L.parts[p].cols;
+      for (size_t a = 0; a < cols.size(); ++a)
+        for (size_t b = 0; b <= a; ++b) gnIndex_[p].push_back(idx(cols[a], cols[b]));
+    }
+}
+
+void BlockHessian::update(const Eigen::VectorXd& z, double sigma, const double* lambda,
+                          const Eigen::VectorXd& jac, const Eigen::VectorXd& gradParts) {
+  if (havePoint_ && z == z_) return;
+  if (havePoint_) {
+    for (size_t e = 0; e < L_.elements.size(); ++e) {
+      const Element& el = L_.elements[e];
+      const int m = static_cast<int>(el.vars.size());
+      if (m == 0) continue;
+      Eigen::VectorXd s(m), y = Eigen::VectorXd::Zero(m);
+      for (int a = 0; a < m; ++a) s[a] = z[el.vars[a]] - z_[el.vars[a]];
+      for (int b : el.blocks) {
+        const Block& blk = L_.blocks[b];
+        const int nc = static_cast<int>(blk.cols.size());
+        const std::vector<int>& loc = blockLocal_[b];
+        for (int r = 0; r < blk.rows; ++r) {
+          const double lam = lambda[blk.row0 + r];
+          if (lam == 0.0) continue;
+          const int off = blk.offset + r * nc;
+          for (int c = 0; c < nc; ++c) y[loc[c]] += lam * (jac[off + c] - jac_[off + c]);
+        }
+      }
+      for (int p : el.parts) {
+        const GradPart& gp = L_.parts[p];
+        if (gaussNewton_ && gp.leastSquares) continue;
+        const std::vector<int>& loc = partLocal_[p];
+        for (size_t c = 0; c < gp.cols.size(); ++c)
+          y[loc[c]] += sigma * (gradParts[gp.offset + c] - grad_[gp.offset + c]);
+      }
+      const double ss = s.squaredNorm();
+      if (ss == 0.0) {
+        ++skipped;
+        continue;
+      }
+      Eigen::MatrixXd& B = B_[e];
+      const double sy = s.dot(y);
+      if (!initialised_[e]) {
+        // Shanno-Phua scaling of the initial (scaled identity) matrix.
+        initialised_[e] = true;
+        if (sy > 0) {
+          Eigen::VectorXd ys(m), ss_(m);
+          for (int a = 0; a < m; ++a) {
+            const double sc = L_.zs[el.vars[a]];
+            ys[a] = y[a] * sc;
+            ss_[a] = s[a] / sc;
+          }
+          const double gamma = ys.squaredNorm() / ys.dot(ss_);
+          if (std::isfinite(gamma) && gamma > 0) B *= gamma;
+        }
+      }
+      const Eigen::VectorXd Bs = B * s;
+      const double sBs = s.dot(Bs);
+      if (!(sBs > 0) || !std::isfinite(sBs)) {
+        ++skipped;
+        continue;
+      }
+      // Powell damping keeps the block positive definite.
+      Eigen::VectorXd r = y;
+      double sr = sy;
+      if (sy < 0.2 * sBs) {
+        const double theta = 0.8 * sBs / (sBs - sy);
+        r = theta * y + (1 - theta) * Bs;
+        sr = s.dot(r);
+        ++damped;
+      }
+      if (!(sr > 0) || !r.allFinite()) {
+        ++skipped;
+        continue;
+      }
+      B.noalias() += (r * r.transpose()) / sr;
+      B.noalias() -= (Bs * Bs.transpose()) / sBs;
+      B = 0.5 * (B + B.transpose()).eval();
+      ++updates;
+    }
+  }
+  z_ = z;
+  jac_ = jac;
+  grad_ = gradParts;
+  havePoint_ = true;
+}
+
+void BlockHessian::values(double sigma, const std::vector<Eigen::MatrixXd>& lsqJac,
+                          double* out) const {
+  std::fill(out, out + rows_.size(), 0.0);
+  for (size_t e = 0; e < B_.size(); ++e) {
+    const Eigen::MatrixXd& B = B_[e];
+    const int m = static_cast<int>(B.rows());
+    const std::vector<int>& idx = hessIndex_[e];
+    int q = 0;
+    for (int a = 0; a < m; ++a)
+      for (int b = 0; b <= a; ++b) out[idx[q++]] += B(a, b);
+  }
+  if (!gaussNewton_) return;
+  for (size_t p = 0; p < L_.parts.size(); ++p) {
+    if (!L_.parts[p].leastSquares || lsqJac[p].size() == 0) continue;
+    const double w = sigma * L_.terms[L_.parts[p].term].weight;
+    const Eigen::MatrixXd H = w * (lsqJac[p].transpose() * lsqJac[p]);
+    const std::vector<int>& idx = gnIndex_[p];
+    int q = 0;
+    for (int a = 0; a < H.rows(); ++a)
+      for (int b = 0; b <= a; ++b) out[idx[q++]] += H(a, b);
+  }
+}
+
+}  // namespace longjump::ocp::detail

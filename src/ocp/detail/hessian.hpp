@@ -1,0 +1,45 @@
+#pragma once
+// Structured Hessian of the Lagrangian for Ipopt's eval_h: one dense damped-BFGS block per
+// element (an interval with its path constraints and objective parts, a transition, a point
+// constraint, a Mayer term), updated with the element's own gradient differences at the same
+// multipliers (partitioned quasi-Newton, as MUSCOD-II's block updates), plus Gauss-Newton
+// blocks w J^T J for least-squares terms.
+#include <Eigen/Core>
+#include <vector>
+
+#include "ocp/detail/layout.hpp"
+
+namespace longjump::ocp::detail {
+
+class BlockHessian {
+ public:
+  BlockHessian(const Layout& layout, bool gaussNewton);
+
+  int nnz() const { return static_cast<int>(rows_.size()); }
+  const std::vector<int>& rows() const { return rows_; }  ///< lower triangle: row >= col
+  const std::vector<int>& cols() const { return cols_; }
+
+  /// Updates the blocks for the move to z (no-op if z is the last point). jac and gradParts
+  /// are the Jacobian values and per-part objective gradients at z; lambda the constraint
+  /// multipliers and sigma the objective factor given by Ipopt.
+  void update(const Eigen::VectorXd& z, double sigma, const double* lambda,
+              const Eigen::VectorXd& jac, const Eigen::VectorXd& gradParts);
+  /// Hessian values in the order of rows()/cols(): sum of the blocks plus sigma * Gauss-Newton.
+  void values(double sigma, const std::vector<Eigen::MatrixXd>& lsqJac, double* out) const;
+
+  long updates = 0, skipped = 0, damped = 0;
+
+ private:
+  const Layout& L_;
+  bool gaussNewton_;
+  std::vector<Eigen::MatrixXd> B_;           ///< per element
+  std::vector<bool> initialised_;            ///< first update scales B0
+  std::vector<std::vector<int>> hessIndex_;  ///< per element: lower-triangle value indices
+  std::vector<std::vector<int>> blockLocal_, partLocal_;  ///< local var index per column
+  std::vector<std::vector<int>> gnIndex_;                 ///< per part (least squares)
+  std::vector<int> rows_, cols_;
+  bool havePoint_ = false;
+  Eigen::VectorXd z_, jac_, grad_;
+};
+
+}  // namespace longjump::ocp::detail

@@ -1,0 +1,609 @@
+#include "ocp/detail/integrator.hpp"
+
+#include <cvodes/cvodes.h>
+#include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "common/error.hpp"
+
+namespace longjump::ocp::detail {
+
+namespace {
+
+const double kSqrtEps = std::sqrt(std::numeric_limits<double>::epsilon());
+const double kCbrtEps = std::cbrt(std::numeric_limits<double>::epsilon());
+
+template <class F>
+int guarded(IntervalIntegrator* self, F&& f) {
+  try {
+    return f();
+  } catch (const NumericalError&) {
+    return 1;  // recoverable: CVODES retries with a smaller step
+  } catch (...) {
+    self->pendingException = std::current_exception();
+    return -1;
+  }
+}
+
+int cvRhs(realtype s, N_Vector y, N_Vector ydot, void* ud) {
+  auto* self = static_cast<IntervalIntegrator*>(ud);
+  return guarded(self,
+                 [&] { return self->rhs(s, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot)); });
+}
+int cvSensRhs(int, realtype s, N_Vector y, N_Vector ydot, N_Vector* yS, N_Vector* ySdot, void* ud,
+              N_Vector, N_Vector) {
+  auto* self = static_cast<IntervalIntegrator*>(ud);
+  return guarded(self, [&] {
+    return self->sensRhs(s, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), yS, ySdot);
+  });
+}
+int cvJac(realtype s, N_Vector y, N_Vector, SUNMatrix J, void* ud, N_Vector, N_Vector, N_Vector) {
+  auto* self = static_cast<IntervalIntegrator*>(ud);
+  return guarded(self, [&] { return self->jac(s, N_VGetArrayPointer(y), J); });
+}
+int cvQuad(realtype s, N_Vector y, N_Vector qdot, void* ud) {
+  auto* self = static_cast<IntervalIntegrator*>(ud);
+  return guarded(self,
+                 [&] { return self->quadRhs(s, N_VGetArrayPointer(y), N_VGetArrayPointer(qdot)); });
+}
+int cvQuadSens(int, realtype s, N_Vector y, N_Vector* yS, N_Vector, N_Vector* yQSdot, void* ud,
+               N_Vector, N_Vector) {
+  auto* self = static_cast<IntervalIntegrator*>(ud);
+  return guarded(self, [&] { return self->quadSensRhs(s, N_VGetArrayPointer(y), yS, yQSdot); });
+}
+void cvError(int, const char*, const char* function, char* msg, void* ud) {
+  static_cast<IntervalIntegrator*>(ud)->onError(function, msg);
+}
+
+bool allFinite(const double* v, int n) {
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(v[i])) return false;
+  return true;
+}
+
+}  // namespace
+
+IntervalIntegrator::IntervalIntegrator(const IntervalSetup& setup, SUNContext ctx,
+                                       SensitivityMethod method, SensitivityRhs rhsMode,
+                                       Workspace& dynWs, std::vector<Workspace*> lagWs)
+    : setup_(setup), method_(method), rhsMode_(rhsMode), dynWs_(dynWs), lagWs_(std::move(lagWs)) {
+  const int nx = setup.nx, nu = setup.nu;
+  const IntegratorOptions& o = setup.options;
+  ns_ = setup.ns();
+  nL_ = static_cast<int>(setup.lagrange.size());
+  theta_.assign(setup.thetaSize(), 0.0);
+  plist_ = setup.sensTheta;
+  x_.resize(nx);
+  u_.resize(nu);
+  pdyn_.resize(static_cast<int>(setup.dynParam.size()));
+  f_.resize(nx);
+  f2_.resize(nx);
+  ft_ = Eigen::VectorXd::Zero(nx);
+  fx_.resize(nx, nx);
+  fu_.resize(nx, nu);
+  fp_.resize(nx, pdyn_.size());
+  Y_.resize(nx, ns_);
+  R_.resize(nx, ns_);
+  xEnd.resize(nx);
+  S.resize(nx, ns_);
+  q.resize(nL_);
+  qS.resize(nL_, ns_);
+  lx_.assign(nL_, Eigen::MatrixXd::Zero(1, nx));
+  lu_.assign(nL_, Eigen::MatrixXd::Zero(1, nu));
+  lp_.assign(nL_, Eigen::MatrixXd::Zero(1, setup.np));
+  lt_.assign(nL_, 0.0);
+  lval_.assign(nL_, 0.0);
+
+  y_ = N_VNew_Serial(nx, ctx);
+  N_VConst(0.0, y_);
+  mem_ = CVodeCreate(o.method == IntegratorMethod::Bdf ? CV_BDF : CV_ADAMS, ctx);
+  LONGJUMP_ASSERT(mem_ != nullptr, "CVodeCreate failed");
+  auto check = [&](int flag, const char* what) {
+    if (flag < 0) throw std::runtime_error(std::string("CVODES set-up: ") + what + " failed");
+  };
+  check(CVodeSetErrHandlerFn(mem_, cvError, this), "CVodeSetErrHandlerFn");
+  check(CVodeInit(mem_, cvRhs, 0.0, y_), "CVodeInit");
+  check(CVodeSetUserData(mem_, this), "CVodeSetUserData");
+  N_Vector atol = N_VNew_Serial(nx, ctx);
+  for (int i = 0; i < nx; ++i)
+    NV_Ith_S(atol, i) = o.absoluteTolerance * (setup.xScale.size() ? setup.xScale[i] : 1.0);
+  check(CVodeSVtolerances(mem_, o.relativeTolerance, atol), "CVodeSVtolerances");
+  N_VDestroy(atol);
+  check(CVodeSetMaxNumSteps(mem_, o.maxSteps), "CVodeSetMaxNumSteps");
+  if (o.nonlinearSolver == NonlinearSolverType::Newton) {
+    A_ = SUNDenseMatrix(nx, nx, ctx);
+    LS_ = SUNLinSol_Dense(y_, A_, ctx);
+    check(CVodeSetLinearSolver(mem_, LS_, A_), "CVodeSetLinearSolver");
+    check(CVodeSetJacFn(mem_, cvJac), "CVodeSetJacFn");
+  } else {
+    NLS_ = SUNNonlinSol_FixedPoint(y_, 0, ctx);
+    check(CVodeSetNonlinearSolver(mem_, NLS_), "CVodeSetNonlinearSolver");
+  }
+  if (nL_ > 0) {
+    yQ_ = N_VNew_Serial(nL_, ctx);
+    N_VConst(0.0, yQ_);
+    check(CVodeQuadInit(mem_, cvQuad, yQ_), "CVodeQuadInit");
+    check(CVodeQuadSStolerances(mem_, o.relativeTolerance,
+                                o.absoluteTolerance * setup.quadratureScale),
+          "CVodeQuadSStolerances");
+    check(CVodeSetQuadErrCon(mem_, o.quadraturesInErrorTest ? SUNTRUE : SUNFALSE),
+          "CVodeSetQuadErrCon");
+  }
+  if (ns_ > 0) {
+    const int ism = method == SensitivityMethod::Simultaneous ? CV_SIMULTANEOUS : CV_STAGGERED;
+    yS_ = N_VCloneVectorArray(ns_, y_);
+    for (int j = 0; j < ns_; ++j) N_VConst(0.0, yS_[j]);
+    check(
+        CVodeSensInit(mem_, ns_, ism, rhsMode == SensitivityRhs::Engine ? cvSensRhs : nullptr, yS_),
+        "CVodeSensInit");
+    check(CVodeSetSensParams(mem_, theta_.data(), const_cast<double*>(setup.pbar.data()),
+                             plist_.data()),
+          "CVodeSetSensParams");
+    check(CVodeSensEEtolerances(mem_), "CVodeSensEEtolerances");
+    check(CVodeSetSensErrCon(mem_, o.sensitivitiesInErrorTest ? SUNTRUE : SUNFALSE),
+          "CVodeSetSensErrCon");
+    if (rhsMode == SensitivityRhs::CvodesDifferenceQuotient)
+      check(CVodeSetSensDQMethod(mem_, CV_CENTERED, 0.0), "CVodeSetSensDQMethod");
+    if (o.nonlinearSolver == NonlinearSolverType::FixedPoint) {
+      if (method == SensitivityMethod::Simultaneous) {
+        NLSsens_ = SUNNonlinSol_FixedPointSens(ns_ + 1, y_, 0, ctx);
+        check(CVodeSetNonlinearSolverSensSim(mem_, NLSsens_), "CVodeSetNonlinearSolverSensSim");
+      } else {
+        NLSsens_ = SUNNonlinSol_FixedPointSens(ns_, y_, 0, ctx);
+        check(CVodeSetNonlinearSolverSensStg(mem_, NLSsens_), "CVodeSetNonlinearSolverSensStg");
+      }
+    }
+    if (nL_ > 0) {
+      yQS_ = N_VCloneVectorArray(ns_, yQ_);
+      for (int j = 0; j < ns_; ++j) N_VConst(0.0, yQS_[j]);
+      check(CVodeQuadSensInit(mem_, rhsMode == SensitivityRhs::Engine ? cvQuadSens : nullptr, yQS_),
+            "CVodeQuadSensInit");
+      check(CVodeQuadSensEEtolerances(mem_), "CVodeQuadSensEEtolerances");
+      check(CVodeSetQuadSensErrCon(mem_, SUNFALSE), "CVodeSetQuadSensErrCon");
+    }
+    check(CVodeSensToggleOff(mem_), "CVodeSensToggleOff");
+  }
+}
+
+IntervalIntegrator::~IntervalIntegrator() {
+  if (mem_) CVodeFree(&mem_);
+  if (LS_) SUNLinSolFree(LS_);
+  if (A_) SUNMatDestroy(A_);
+  if (NLS_) SUNNonlinSolFree(NLS_);
+  if (NLSsens_) SUNNonlinSolFree(NLSsens_);
+  if (yS_) N_VDestroyVectorArray(yS_, ns_);
+  if (yQS_) N_VDestroyVectorArray(yQS_, ns_);
+  if (yQ_) N_VDestroy(yQ_);
+  if (y_) N_VDestroy(y_);
+}
+
+void IntervalIntegrator::onError(const char* function, const char* msg) {
+  lastError_ = std::string(function ? function : "") + ": " + (msg ? msg : "");
+}
+
+void IntervalIntegrator::failIfError(int flag, const char* what) {
+  if (pendingException) {
+    std::exception_ptr e = pendingException;
+    pendingException = nullptr;
+    std::rethrow_exception(e);
+  }
+  if (flag < 0)
+    throw NumericalError(setup_.label + ", interval " + std::to_string(in_.interval) + ": " + what +
+                         " failed (" + CVodeGetReturnFlagName(flag) + ")" +
+                         (lastError_.empty() ? "" : ": " + lastError_));
+}
+
+void IntervalIntegrator::integrate(const IntervalInput& in, bool sensitivities) {
+  in_ = in;
+  const int nx = setup_.nx;
+  for (int i = 0; i < nx; ++i) theta_[i] = in.x0[i];
+  for (int i = 0; i < setup_.nuc; ++i) theta_[setup_.thetaU() + i] = in.ucoef[i];
+  for (int i = 0; i < setup_.np; ++i) theta_[setup_.thetaP() + i] = in.p[i];
+  theta_[setup_.thetaH()] = in.h;
+  theta_[setup_.thetaT()] = in.T0;
+  jacValid_ = quadJacValid_ = ftValid_ = false;
+  lastError_.clear();
+  pendingException = nullptr;
+
+  std::memcpy(N_VGetArrayPointer(y_), in.x0, sizeof(double) * nx);
+  failIfError(CVodeReInit(mem_, 0.0, y_), "CVodeReInit");
+  failIfError(CVodeSetStopTime(mem_, 1.0), "CVodeSetStopTime");
+  if (setup_.options.maxStepFraction > 0)
+    failIfError(CVodeSetMaxStep(mem_, setup_.options.maxStepFraction), "CVodeSetMaxStep");
+  if (nL_ > 0) {
+    N_VConst(0.0, yQ_);
+    failIfError(CVodeQuadReInit(mem_, yQ_), "CVodeQuadReInit");
+  }
+  const bool sens = sensitivities && ns_ > 0;
+  if (sens) {
+    for (int j = 0; j < ns_; ++j) {
+      N_VConst(0.0, yS_[j]);
+      if (plist_[j] < nx) NV_Ith_S(yS_[j], plist_[j]) = 1.0;
+    }
+    const int ism = method_ == SensitivityMethod::Simultaneous ? CV_SIMULTANEOUS : CV_STAGGERED;
+    failIfError(CVodeSensReInit(mem_, ism, yS_), "CVodeSensReInit");
+    if (nL_ > 0) {
+      for (int j = 0; j < ns_; ++j) N_VConst(0.0, yQS_[j]);
+      failIfError(CVodeQuadSensReInit(mem_, yQS_), "CVodeQuadSensReInit");
+    }
+  } else if (ns_ > 0) {
+    failIfError(CVodeSensToggleOff(mem_), "CVodeSensToggleOff");
+  }
+
+  realtype tret = 0;
+  int flag = CVode(mem_, 1.0, y_, &tret, CV_NORMAL);
+  long nst = 0;
+  CVodeGetNumSteps(mem_, &nst);
+  steps += nst;
+  failIfError(flag, "CVode");
+  std::memcpy(xEnd.data(), N_VGetArrayPointer(y_), sizeof(double) * nx);
+  if (nL_ > 0) {
+    failIfError(CVodeGetQuad(mem_, &tret, yQ_), "CVodeGetQuad");
+    std::memcpy(q.data(), N_VGetArrayPointer(yQ_), sizeof(double) * nL_);
+  }
+  if (sens) {
+    failIfError(CVodeGetSens(mem_, &tret, yS_), "CVodeGetSens");
+    for (int j = 0; j < ns_; ++j)
+      std::memcpy(S.col(j).data(), N_VGetArrayPointer(yS_[j]), sizeof(double) * nx);
+    if (nL_ > 0) {
+      failIfError(CVodeGetQuadSens(mem_, &tret, yQS_), "CVodeGetQuadSens");
+      for (int j = 0; j < ns_; ++j)
+        for (int l = 0; l < nL_; ++l) qS(l, j) = NV_Ith_S(yQS_[j], l);
+    }
+  }
+}
+
+// x, u, p of the dynamics at local time s, from theta (which CVODES' difference quotients may
+// perturb).
+void IntervalIntegrator::currentInputs(double s, const double* y) {
+  const int nx = setup_.nx, nu = setup_.nu;
+  std::memcpy(x_.data(), y, sizeof(double) * nx);
+  const double* uc = theta_.data() + setup_.thetaU();
+  if (setup_.linearControls)
+    for (int i = 0; i < nu; ++i) u_[i] = (1.0 - s) * uc[i] + s * uc[nu + i];
+  else
+    for (int i = 0; i < nu; ++i) u_[i] = uc[i];
+  for (int m = 0; m < pdyn_.size(); ++m) pdyn_[m] = theta_[setup_.thetaP() + setup_.dynParam[m]];
+}
+
+static inline double timeAt(const IntervalSetup&, const double* theta, int thH, int thT,
+                            const IntervalInput& in, double s) {
+  return theta[thT] + theta[thH] * (in.tau0 + s * in.delta);
+}
+
+void IntervalIntegrator::evalF(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& u,
+                               Eigen::VectorXd& f) {
+  ++rhsCalls;
+  setup_.dynamics->calcRhs(dynWs_, t, x, u, pdyn_, f);
+}
+
+int IntervalIntegrator::rhs(double s, const double* y, double* ydot) {
+  currentInputs(s, y);
+  const double t = timeAt(setup_, theta_.data(), setup_.thetaH(), setup_.thetaT(), in_, s);
+  evalF(t, x_, u_, f_);
+  const double c = in_.delta * theta_[setup_.thetaH()];
+  for (int i = 0; i < setup_.nx; ++i) ydot[i] = c * f_[i];
+  return allFinite(ydot, setup_.nx) ? 0 : 1;
+}
+
+void IntervalIntegrator::ensureJacobian(double s, const double* y) {
+  const int nx = setup_.nx, nu = setup_.nu, npd = static_cast<int>(pdyn_.size());
+  if (jacValid_ && s == jacS_ && std::memcmp(jacY_.data(), y, sizeof(double) * nx) == 0) return;
+  currentInputs(s, y);
+  const double t = timeAt(setup_, theta_.data(), setup_.thetaH(), setup_.thetaT(), in_, s);
+  ++jacobianCalls;
+  if (jacMode_ != 2) {
+    fx_.setZero();
+    fu_.setZero();
+    fp_.setZero();
+  }
+  bool done = false;
+  if (jacMode_ == -1 || jacMode_ == 0) {
+    done = setup_.dynamics->calcJacobian(dynWs_, t, x_, u_, pdyn_, fx_, fu_, fp_);
+    jacMode_ = done ? 0 : 1;
+  }
+  if (!done) {
+    // Forward differences with steps scaled by the typical values; Jacobian-vector products
+    // on unit vectors if the dynamics provide them.
+    Eigen::VectorXd base(nx);
+    Eigen::VectorXd zx = Eigen::VectorXd::Zero(nx), zu = Eigen::VectorXd::Zero(nu),
+                    zp = Eigen::VectorXd::Zero(npd), out(nx);
+    bool jvp = false;
+    if (jacMode_ == 1) {
+      zx[0] = 1.0;
+      jvp = setup_.dynamics->calcDirectionalDerivative(dynWs_, t, x_, u_, pdyn_, zx, zu, zp, out);
+      zx[0] = 0.0;
+      if (jvp)
+        fx_.col(0) = out;
+      else
+        jacMode_ = 2;
+    }
+    if (jvp) {
+      for (int j = 1; j < nx; ++j) {
+        zx[j] = 1.0;
+        setup_.dynamics->calcDirectionalDerivative(dynWs_, t, x_, u_, pdyn_, zx, zu, zp,
+                                                   fx_.col(j));
+        zx[j] = 0.0;
+      }
+      for (int j = 0; j < nu; ++j) {
+        zu[j] = 1.0;
+        setup_.dynamics->calcDirectionalDerivative(dynWs_, t, x_, u_, pdyn_, zx, zu, zp,
+                                                   fu_.col(j));
+        zu[j] = 0.0;
+      }
+      for (int j = 0; j < npd; ++j) {
+        zp[j] = 1.0;
+        setup_.dynamics->calcDirectionalDerivative(dynWs_, t, x_, u_, pdyn_, zx, zu, zp,
+                                                   fp_.col(j));
+        zp[j] = 0.0;
+      }
+    } else {
+      evalF(t, x_, u_, base);
+      xp_ = x_;
+      for (int j = 0; j < nx; ++j) {
+        const double typ = setup_.xScale.size() ? setup_.xScale[j] : 1.0;
+        const double d = kSqrtEps * std::max(std::abs(x_[j]), typ);
+        xp_[j] = x_[j] + d;
+        const double dd = xp_[j] - x_[j];
+        evalF(t, xp_, u_, f2_);
+        fx_.col(j) = (f2_ - base) / dd;
+        xp_[j] = x_[j];
+      }
+      up_ = u_;
+      for (int j = 0; j < nu; ++j) {
+        const double typ = setup_.uScale.size() ? setup_.uScale[j] : 1.0;
+        const double d = kSqrtEps * std::max(std::abs(u_[j]), typ);
+        up_[j] = u_[j] + d;
+        const double dd = up_[j] - u_[j];
+        evalF(t, x_, up_, f2_);
+        fu_.col(j) = (f2_ - base) / dd;
+        up_[j] = u_[j];
+      }
+      if (npd > 0) {
+        Eigen::VectorXd psave = pdyn_;
+        for (int j = 0; j < npd; ++j) {
+          const double typ = setup_.pScale.size() ? setup_.pScale[setup_.dynParam[j]] : 1.0;
+          const double d = kSqrtEps * std::max(std::abs(psave[j]), typ);
+          pdyn_[j] = psave[j] + d;
+          const double dd = pdyn_[j] - psave[j];
+          evalF(t, x_, u_, f2_);
+          fp_.col(j) = (f2_ - base) / dd;
+          pdyn_[j] = psave[j];
+        }
+      }
+    }
+  }
+  jacY_ = Eigen::Map<const Eigen::VectorXd>(y, nx);
+  jacS_ = s;
+  jacValid_ = true;
+}
+
+void IntervalIntegrator::ensureTimeDerivative(double s, const double* y) {
+  const int nx = setup_.nx;
+  if (ftValid_ && s == ftS_ && std::memcmp(ftY_.data(), y, sizeof(double) * nx) == 0) return;
+  currentInputs(s, y);
+  const double t = timeAt(setup_, theta_.data(), setup_.thetaH(), setup_.thetaT(), in_, s);
+  const double d = kCbrtEps * std::max(std::abs(t), setup_.hScale);
+  evalF(t + d, x_, u_, f2_);
+  ft_ = f2_;
+  evalF(t - d, x_, u_, f2_);
+  ft_ = (ft_ - f2_) / (2 * d);
+  ftY_ = Eigen::Map<const Eigen::VectorXd>(y, nx);
+  ftS_ = s;
+  ftValid_ = true;
+}
+
+int IntervalIntegrator::jac(double s, const double* y, SUNMatrix J) {
+  ensureJacobian(s, y);
+  const int nx = setup_.nx;
+  const double c = in_.delta * theta_[setup_.thetaH()];
+  // SUNDenseMatrix is column-major like Eigen.
+  Eigen::Map<Eigen::MatrixXd> Jm(SUNDenseMatrix_Data(J), nx, nx);
+  Jm = c * fx_;
+  return allFinite(SUNDenseMatrix_Data(J), nx * nx) ? 0 : 1;
+}
+
+int IntervalIntegrator::sensRhs(double s, const double* y, const double* ydot, N_Vector* yS,
+                                N_Vector* ySdot) {
+  const int nx = setup_.nx, nu = setup_.nu;
+  const double h = theta_[setup_.thetaH()];
+  const double c = in_.delta * h;
+  // f itself (for the duration direction): ydot = c f.
+  Eigen::VectorXd& f = f_;
+  bool needF = false;
+  for (int j = 0; j < ns_; ++j)
+    if (plist_[j] == setup_.thetaH()) needF = true;
+  if (needF) {
+    if (c != 0.0) {
+      for (int i = 0; i < nx; ++i) f[i] = ydot[i] / c;
+    } else {
+      currentInputs(s, y);
+      evalF(timeAt(setup_, theta_.data(), setup_.thetaH(), setup_.thetaT(), in_, s), x_, u_, f);
+    }
+  }
+  if (jacMode_ != 1) ensureJacobian(s, y);  // decides the mode on first use
+  if (setup_.timeDependent) ensureTimeDerivative(s, y);
+  if (jacMode_ == 1) {
+    // Directional derivatives provided by the dynamics: one product per direction.
+    currentInputs(s, y);
+    const double t = timeAt(setup_, theta_.data(), setup_.thetaH(), setup_.thetaT(), in_, s);
+    Eigen::VectorXd du = Eigen::VectorXd::Zero(nu), dp = Eigen::VectorXd::Zero(pdyn_.size()),
+                    out(nx);
+    for (int j = 0; j < ns_; ++j) {
+      Eigen::Map<const Eigen::VectorXd> dx(N_VGetArrayPointer(yS[j]), nx);
+      du.setZero();
+      dp.setZero();
+      const int th = plist_[j];
+      if (th >= setup_.thetaU() && th < setup_.thetaP()) {
+        const int a = th - setup_.thetaU();
+        if (!setup_.linearControls)
+          du[a] = 1.0;
+        else if (a < nu)
+          du[a] = 1.0 - s;
+        else
+          du[a - nu] = s;
+      } else if (th >= setup_.thetaP() && th < setup_.thetaH()) {
+        const int g = th - setup_.thetaP();
+        for (int m = 0; m < dp.size(); ++m)
+          if (setup_.dynParam[m] == g) dp[m] = 1.0;
+      }
+      setup_.dynamics->calcDirectionalDerivative(dynWs_, t, x_, u_, pdyn_, dx, du, dp, out);
+      R_.col(j) = c * out;
+    }
+  } else {
+    for (int j = 0; j < ns_; ++j)
+      std::memcpy(Y_.col(j).data(), N_VGetArrayPointer(yS[j]), sizeof(double) * nx);
+    R_.noalias() = fx_ * Y_;
+    R_ *= c;
+    for (int j = 0; j < ns_; ++j) {
+      const int th = plist_[j];
+      if (th >= setup_.thetaU() && th < setup_.thetaP()) {
+        const int a = th - setup_.thetaU();
+        if (!setup_.linearControls)
+          R_.col(j) += c * fu_.col(a);
+        else if (a < nu)
+          R_.col(j) += (c * (1.0 - s)) * fu_.col(a);
+        else
+          R_.col(j) += (c * s) * fu_.col(a - nu);
+      } else if (th >= setup_.thetaP() && th < setup_.thetaH()) {
+        const int g = th - setup_.thetaP();
+        for (int m = 0; m < static_cast<int>(setup_.dynParam.size()); ++m)
+          if (setup_.dynParam[m] == g) R_.col(j) += c * fp_.col(m);
+      }
+    }
+  }
+  for (int j = 0; j < ns_; ++j) {
+    const int th = plist_[j];
+    if (th == setup_.thetaH()) {
+      R_.col(j) += in_.delta * f;
+      if (setup_.timeDependent) R_.col(j) += (c * (in_.tau0 + s * in_.delta)) * ft_;
+    } else if (th == setup_.thetaT()) {
+      if (setup_.timeDependent) R_.col(j) += c * ft_;
+    }
+    std::memcpy(N_VGetArrayPointer(ySdot[j]), R_.col(j).data(), sizeof(double) * nx);
+  }
+  return allFinite(R_.data(), nx * ns_) ? 0 : 1;
+}
+
+int IntervalIntegrator::quadRhs(double s, const double* y, double* qdot) {
+  currentInputs(s, y);
+  const double t = timeAt(setup_, theta_.data(), setup_.thetaH(), setup_.thetaT(), in_, s);
+  const double c = in_.delta * theta_[setup_.thetaH()];
+  Eigen::VectorXd p = Eigen::Map<const Eigen::VectorXd>(theta_.data() + setup_.thetaP(), setup_.np);
+  Eigen::VectorXd out(1);
+  const NodePoint at{setup_.phase, in_.interval, t};
+  for (int l = 0; l < nL_; ++l) {
+    setup_.lagrange[l]->calc(*lagWs_[l], at, x_, u_, p, out);
+    qdot[l] = c * out[0];
+  }
+  return allFinite(qdot, nL_) ? 0 : 1;
+}
+
+void IntervalIntegrator::ensureQuadJacobian(double s, const double* y) {
+  const int nx = setup_.nx, nu = setup_.nu, np = setup_.np;
+  if (quadJacValid_ && s == quadJacS_ && std::memcmp(quadJacY_.data(), y, sizeof(double) * nx) == 0)
+    return;
+  currentInputs(s, y);
+  const double t = timeAt(setup_, theta_.data(), setup_.thetaH(), setup_.thetaT(), in_, s);
+  Eigen::VectorXd p = Eigen::Map<const Eigen::VectorXd>(theta_.data() + setup_.thetaP(), np);
+  Eigen::VectorXd out(1), out2(1);
+  for (int l = 0; l < nL_; ++l) {
+    const NodeFunction& L = *setup_.lagrange[l];
+    Workspace& ws = *lagWs_[l];
+    NodePoint at{setup_.phase, in_.interval, t};
+    L.calc(ws, at, x_, u_, p, out);
+    lval_[l] = out[0];
+    lx_[l].setZero();
+    lu_[l].setZero();
+    lp_[l].setZero();
+    if (!L.calcJacobian(ws, at, x_, u_, p, lx_[l], lu_[l], lp_[l])) {
+      Eigen::VectorXd xp = x_, up = u_, pp = p;
+      for (int j = 0; j < nx; ++j) {
+        const double d =
+            kCbrtEps * std::max(std::abs(x_[j]), setup_.xScale.size() ? setup_.xScale[j] : 1.0);
+        xp[j] = x_[j] + d;
+        L.calc(ws, at, xp, u_, p, out);
+        xp[j] = x_[j] - d;
+        L.calc(ws, at, xp, u_, p, out2);
+        xp[j] = x_[j];
+        lx_[l](0, j) = (out[0] - out2[0]) / (2 * d);
+      }
+      for (int j = 0; j < nu; ++j) {
+        const double d =
+            kCbrtEps * std::max(std::abs(u_[j]), setup_.uScale.size() ? setup_.uScale[j] : 1.0);
+        up[j] = u_[j] + d;
+        L.calc(ws, at, x_, up, p, out);
+        up[j] = u_[j] - d;
+        L.calc(ws, at, x_, up, p, out2);
+        up[j] = u_[j];
+        lu_[l](0, j) = (out[0] - out2[0]) / (2 * d);
+      }
+      for (int j = 0; j < np; ++j) {
+        bool needed = false;
+        for (int th : plist_)
+          if (th == setup_.thetaP() + j) needed = true;
+        if (!needed) continue;
+        const double d =
+            kCbrtEps * std::max(std::abs(p[j]), setup_.pScale.size() ? setup_.pScale[j] : 1.0);
+        pp[j] = p[j] + d;
+        L.calc(ws, at, x_, u_, pp, out);
+        pp[j] = p[j] - d;
+        L.calc(ws, at, x_, u_, pp, out2);
+        pp[j] = p[j];
+        lp_[l](0, j) = (out[0] - out2[0]) / (2 * d);
+      }
+    }
+    lt_[l] = 0.0;
+    if (L.dependsOnTime()) {
+      const double d = kCbrtEps * std::max(std::abs(t), setup_.hScale);
+      NodePoint a1 = at, a2 = at;
+      a1.t = t + d;
+      a2.t = t - d;
+      L.calc(ws, a1, x_, u_, p, out);
+      L.calc(ws, a2, x_, u_, p, out2);
+      lt_[l] = (out[0] - out2[0]) / (2 * d);
+    }
+  }
+  quadJacY_ = Eigen::Map<const Eigen::VectorXd>(y, nx);
+  quadJacS_ = s;
+  quadJacValid_ = true;
+}
+
+int IntervalIntegrator::quadSensRhs(double s, const double* y, N_Vector* yS, N_Vector* yQSdot) {
+  ensureQuadJacobian(s, y);
+  const int nx = setup_.nx, nu = setup_.nu;
+  const double c = in_.delta * theta_[setup_.thetaH()];
+  for (int j = 0; j < ns_; ++j) {
+    Eigen::Map<const Eigen::VectorXd> dx(N_VGetArrayPointer(yS[j]), nx);
+    const int th = plist_[j];
+    double* outj = N_VGetArrayPointer(yQSdot[j]);
+    for (int l = 0; l < nL_; ++l) {
+      double v = c * lx_[l].row(0).dot(dx);
+      if (th >= setup_.thetaU() && th < setup_.thetaP()) {
+        const int a = th - setup_.thetaU();
+        if (!setup_.linearControls)
+          v += c * lu_[l](0, a);
+        else if (a < nu)
+          v += c * (1.0 - s) * lu_[l](0, a);
+        else
+          v += c * s * lu_[l](0, a - nu);
+      } else if (th >= setup_.thetaP() && th < setup_.thetaH()) {
+        v += c * lp_[l](0, th - setup_.thetaP());
+      } else if (th == setup_.thetaH()) {
+        v += in_.delta * lval_[l] + c * (in_.tau0 + s * in_.delta) * lt_[l];
+      } else if (th == setup_.thetaT()) {
+        v += c * lt_[l];
+      }
+      outj[l] = v;
+    }
+  }
+  return 0;
+}
+
+}  // namespace longjump::ocp::detail
