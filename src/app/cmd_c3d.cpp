@@ -1,6 +1,195 @@
-// Placeholder until this command lands; it registers nothing.
+// `longjump c3d FILE [--json] [--export OUT ...]`: what a motion-capture recording holds,
+// and its conversion to .trc (markers), .mot/.sto (force platforms) and .csv (analog).
+// `longjump ik RECORDING --subject S --variant 3d|2d+ ...`: marker-based inverse
+// kinematics to a reference motion (cmd_ik part below).
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
 #include "app/commands.hpp"
+#include "common/error.hpp"
+#include "common/paths.hpp"
+#include "io/c3d.hpp"
+#include "io/export.hpp"
+#include "io/forceplate.hpp"
+#include "io/opensim.hpp"
+
+namespace fs = std::filesystem;
 
 namespace longjump::app {
-void addMotionCaptureCommands(CLI::App& /*app*/, const GlobalOptions& /*global*/) {}
+
+namespace {
+
+nlohmann::json c3dJson(const c3d::File& f, const std::vector<c3d::ForcePlateData>& plates,
+                       const std::vector<std::string>& problems) {
+  nlohmann::json j;
+  j["file"] = f.source;
+  j["processor"] = c3d::toString(f.processor);
+  j["storage"] = f.float_storage ? "float" : "integer";
+  j["points"] = f.numPoints();
+  j["point_rate_hz"] = f.point_rate_hz;
+  j["first_frame"] = f.first_frame;
+  j["last_frame"] = f.last_frame;
+  j["frames"] = f.numFrames();
+  j["duration_s"] = f.point_rate_hz > 0 ? f.numFrames() / f.point_rate_hz : 0.0;
+  j["analog_channels"] = f.numAnalogChannels();
+  j["analog_rate_hz"] = f.analog_rate_hz;
+  j["analog_samples_per_frame"] = f.analog_samples_per_frame;
+  j["labels"] = uniqueColumnNames(f.point_labels, "point");
+  j["analog_labels"] = uniqueColumnNames(f.analog_labels, "analog");
+  j["units"] = {{"points", f.point_units}, {"analog", uniqueColumnNames(f.analog_units, "?")}};
+  nlohmann::json valid = nlohmann::json::array();
+  for (int i = 0; i < f.numPoints(); ++i) {
+    int n = 0;
+    for (int r = 0; r < f.numFrames(); ++r) n += std::isfinite(f.points(r, 3 * i)) ? 1 : 0;
+    valid.push_back(n);
+  }
+  j["valid_frames_per_point"] = valid;
+  j["force_platforms"] = nlohmann::json::array();
+  for (size_t i = 0; i < f.force_platforms.size(); ++i) {
+    const auto& fp = f.force_platforms[i];
+    nlohmann::json p = {{"type", fp.type}, {"channels", fp.channels}};
+    for (const auto& d : plates)
+      if (d.index == static_cast<int>(i)) {
+        const Eigen::Vector3d up = -d.rotation.col(2);
+        const Eigen::VectorXd fn = d.force * up;
+        p["centre_m"] = {d.centre.x(), d.centre.y(), d.centre.z()};
+        p["peak_normal_force_N"] = fn.size() ? fn.maxCoeff() : 0.0;
+        p["channels_negated"] = d.negated;
+      }
+    j["force_platforms"].push_back(p);
+  }
+  j["events"] = nlohmann::json::array();
+  for (const auto& e : f.events)
+    j["events"].push_back({{"label", e.label},
+                           {"context", e.context},
+                           {"time_s", e.time_s},
+                           {"description", e.description}});
+  j["contacts"] = nlohmann::json::array();
+  for (const auto& c : c3d::detectContacts(plates))
+    j["contacts"].push_back({{"plate", c.plate + 1},
+                             {"start_s", c.start_s},
+                             {"end_s", c.end_s},
+                             {"peak_normal_force_N", c.peak_normal_N}});
+  std::vector<std::string> warnings = f.warnings;
+  for (const auto& d : plates)
+    warnings.insert(warnings.end(), d.warnings.begin(), d.warnings.end());
+  warnings.insert(warnings.end(), problems.begin(), problems.end());
+  j["warnings"] = warnings;
+  return j;
+}
+
+void printC3d(const c3d::File& f, const std::vector<c3d::ForcePlateData>& plates,
+              const std::vector<std::string>& problems) {
+  std::printf("%s\n", f.source.c_str());
+  std::printf("  %s byte order, %s storage\n", c3d::toString(f.processor).c_str(),
+              f.float_storage ? "float" : "integer");
+  std::printf("  %d points at %g Hz, frames %d-%d (%d frames, %.3f s), units %s\n", f.numPoints(),
+              f.point_rate_hz, f.first_frame, f.last_frame, f.numFrames(),
+              f.point_rate_hz > 0 ? f.numFrames() / f.point_rate_hz : 0.0, f.point_units.c_str());
+  std::printf("  %d analog channels at %g Hz (%d samples per frame)\n", f.numAnalogChannels(),
+              f.analog_rate_hz, f.analog_samples_per_frame);
+  if (f.numPoints() > 0) {
+    std::printf("  points:");
+    for (const auto& l : uniqueColumnNames(f.point_labels, "point")) std::printf(" %s", l.c_str());
+    std::printf("\n");
+  }
+  if (f.numAnalogChannels() > 0) {
+    std::printf("  analog:");
+    const auto labels = uniqueColumnNames(f.analog_labels, "analog");
+    for (size_t c = 0; c < labels.size(); ++c)
+      std::printf(" %s[%s]", labels[c].c_str(), f.analog_units[c].c_str());
+    std::printf("\n");
+  }
+  for (size_t i = 0; i < f.force_platforms.size(); ++i) {
+    const auto& fp = f.force_platforms[i];
+    std::printf("  force platform %zu: type %d, channels", i + 1, fp.type);
+    for (int c : fp.channels) std::printf(" %d", c);
+    for (const auto& d : plates)
+      if (d.index == static_cast<int>(i)) {
+        const Eigen::VectorXd fn = d.force * (-d.rotation.col(2));
+        std::printf(", centre (%.3f, %.3f, %.3f) m, peak normal force %.1f N", d.centre.x(),
+                    d.centre.y(), d.centre.z(), fn.size() ? fn.maxCoeff() : 0.0);
+      }
+    std::printf("\n");
+  }
+  for (const auto& c : c3d::detectContacts(plates))
+    std::printf("  contact on plate %d: %.4f-%.4f s (%.1f ms), peak %.1f N\n", c.plate + 1,
+                c.start_s, c.end_s, 1e3 * (c.end_s - c.start_s), c.peak_normal_N);
+  for (const auto& e : f.events)
+    std::printf("  event %-12s %-8s %.4f s\n", e.label.c_str(), e.context.c_str(), e.time_s);
+  for (const auto& w : f.warnings) std::printf("  warning: %s\n", w.c_str());
+  for (const auto& d : plates)
+    for (const auto& w : d.warnings) std::printf("  warning: %s\n", w.c_str());
+  for (const auto& p : problems) std::printf("  warning: %s\n", p.c_str());
+}
+
+void exportTo(const c3d::File& f, const std::vector<c3d::ForcePlateData>& plates,
+              const fs::path& out) {
+  const std::string ext = out.extension().string();
+  if (ext == ".trc") {
+    if (f.numPoints() == 0) throw InputError(f.source, "POINT", "no markers to export");
+    opensim::writeTrc(out, markersFromC3d(f));
+  } else if (ext == ".mot" || ext == ".sto") {
+    if (plates.empty())
+      throw InputError(f.source, "FORCE_PLATFORM", "no force platform that can be computed");
+    opensim::writeStorage(out, forcePlateTable(plates), out.stem().string());
+  } else if (ext == ".csv") {
+    if (f.numAnalogChannels() == 0) throw InputError(f.source, "ANALOG", "no analog channels");
+    analogTable(f).writeCsv(out);
+  } else {
+    throw InputError(out.string(), "--export",
+                     "unknown format '" + ext +
+                         "' (expected .trc for markers, .mot or .sto for force platforms, .csv "
+                         "for analog channels)");
+  }
+}
+
+void addIkCommand(CLI::App& app, const GlobalOptions& global) {
+  (void)app;
+  (void)global;
+}
+
+}  // namespace
+
+void addMotionCaptureCommands(CLI::App& app, const GlobalOptions& global) {
+  struct Options {
+    std::string file;
+    bool json = false;
+    std::vector<std::string> exports;
+    double lowpass_hz = 0;
+    bool allow_truncated = false;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand("c3d", "show what a C3D recording holds; convert it");
+  cmd->add_option("file", opt->file, "the C3D file")->required();
+  cmd->add_flag("--json", opt->json, "print one JSON object instead of text");
+  cmd->add_option("--export", opt->exports,
+                  "write markers.trc, forces.mot|.sto (force platforms) or analog.csv; repeatable");
+  cmd->add_option("--lowpass", opt->lowpass_hz,
+                  "zero-lag Butterworth low-pass of the force-platform loads, cutoff in Hz "
+                  "(2nd order per pass; 0 = none)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--allow-truncated", opt->allow_truncated,
+                "read the complete frames of a file whose data section is shorter than its "
+                "header says");
+  cmd->callback([opt]() {
+    c3d::ReadOptions ro;
+    ro.allow_truncated_data = opt->allow_truncated;
+    const c3d::File f = c3d::File::read(opt->file, ro);
+    c3d::ForcePlateOptions fo;
+    fo.lowpass_cutoff_hz = opt->lowpass_hz;
+    std::vector<std::string> problems;
+    const auto plates = c3d::computeForcePlates(f, fo, &problems);
+    for (const auto& e : opt->exports) exportTo(f, plates, e);
+    if (opt->json)
+      std::cout << c3dJson(f, plates, problems).dump(2) << "\n";
+    else
+      printC3d(f, plates, problems);
+  });
+  addIkCommand(app, global);
+}
+
 }  // namespace longjump::app

@@ -1,0 +1,309 @@
+#include "io/opensim.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "common/error.hpp"
+
+namespace longjump::opensim {
+
+namespace {
+
+std::string readAll(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(file.string(), "", "cannot open the file for reading");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : text) {
+    if (c == '\n') {
+      if (!cur.empty() && cur.back() == '\r') cur.pop_back();
+      out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  if (!cur.empty()) {
+    if (cur.back() == '\r') cur.pop_back();
+    out.push_back(cur);
+  }
+  return out;
+}
+
+std::vector<std::string> splitTabs(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : line) {
+    if (c == '\t') {
+      out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+std::vector<std::string> splitWhitespace(const std::string& line) {
+  std::vector<std::string> out;
+  std::istringstream ss(line);
+  std::string w;
+  while (ss >> w) out.push_back(w);
+  return out;
+}
+
+std::string trim(const std::string& s) {
+  size_t a = s.find_first_not_of(" \t\r");
+  if (a == std::string::npos) return "";
+  size_t b = s.find_last_not_of(" \t\r");
+  return s.substr(a, b - a + 1);
+}
+
+bool blank(const std::string& s) { return trim(s).empty(); }
+
+double unitsToMetres(const std::string& units, const std::string& source) {
+  if (units == "mm") return 1e-3;
+  if (units == "m") return 1.0;
+  if (units == "cm") return 1e-2;
+  throw InputError(source, "Units", "expected mm, cm or m, got '" + units + "'");
+}
+
+}  // namespace
+
+int MarkerData::markerIndex(const std::string& label) const {
+  for (size_t i = 0; i < labels.size(); ++i)
+    if (labels[i] == label) return static_cast<int>(i);
+  return -1;
+}
+
+MarkerData readTrc(const std::filesystem::path& file) {
+  const std::string src = file.string();
+  const auto ls = lines(readAll(file));
+  if (ls.size() < 5 || ls[0].rfind("PathFileType", 0) != 0)
+    throw InputError(src, "line 1",
+                     "not a .trc file (expected 'PathFileType' and at least 5 header lines)");
+  const auto keys = splitTabs(ls[1]);
+  const auto vals = splitTabs(ls[2]);
+  std::map<std::string, std::string> h;
+  for (size_t i = 0; i < keys.size() && i < vals.size(); ++i) h[trim(keys[i])] = trim(vals[i]);
+  auto need = [&](const char* k) {
+    auto it = h.find(k);
+    if (it == h.end() || it->second.empty())
+      throw InputError(src, k, "missing from the header (lines 2-3)");
+    return it->second;
+  };
+  MarkerData d;
+  auto rate = parseNumber(need("DataRate"));
+  if (!rate || !(*rate > 0)) throw InputError(src, "DataRate", "expected a positive number");
+  d.rate_hz = *rate;
+  auto nm = parseNumber(need("NumMarkers"));
+  if (!nm || *nm < 0 || *nm > 100000 || *nm != std::floor(*nm))
+    throw InputError(src, "NumMarkers", "expected a non-negative integer");
+  const int numMarkers = static_cast<int>(*nm);
+  d.file_units = need("Units");
+  const double toM = unitsToMetres(d.file_units, src);
+  const auto names = splitTabs(ls[3]);
+  if (names.size() < 2 || trim(names[0]) != "Frame#")
+    throw InputError(src, "line 4", "expected 'Frame#<tab>Time<tab>marker names'");
+  for (size_t i = 2; i < names.size(); ++i)
+    if (!blank(names[i])) d.labels.push_back(trim(names[i]));
+  if (static_cast<int>(d.labels.size()) != numMarkers)
+    throw InputError(src, "line 4",
+                     "lists " + std::to_string(d.labels.size()) +
+                         " marker names but NumMarkers is " + std::to_string(numMarkers));
+  std::vector<std::vector<double>> rows;
+  std::vector<int> rowLines;
+  for (size_t li = 5; li < ls.size(); ++li) {
+    if (blank(ls[li])) continue;
+    auto f = splitTabs(ls[li]);
+    const size_t want = 2 + 3 * static_cast<size_t>(numMarkers);
+    // Trailing empty fields (missing last markers) may be left out; extra empty ones ignored.
+    while (f.size() > want && blank(f.back())) f.pop_back();
+    if (f.size() > want || f.size() < 2)
+      throw InputError(src, "line " + std::to_string(li + 1),
+                       "expected " + std::to_string(want) + " tab-separated fields, got " +
+                           std::to_string(f.size()));
+    std::vector<double> r(want, std::numeric_limits<double>::quiet_NaN());
+    for (size_t k = 0; k < f.size(); ++k) {
+      if (blank(f[k])) {
+        if (k < 2)
+          throw InputError(src, "line " + std::to_string(li + 1),
+                           k == 0 ? "empty Frame#" : "empty Time");
+        continue;
+      }
+      auto v = parseNumber(f[k]);
+      if (!v)
+        throw InputError(
+            src, "line " + std::to_string(li + 1),
+            "field " + std::to_string(k + 1) + ": expected a number, got '" + f[k] + "'");
+      r[k] = *v;
+    }
+    rows.push_back(std::move(r));
+    rowLines.push_back(static_cast<int>(li + 1));
+  }
+  const Eigen::Index n = static_cast<Eigen::Index>(rows.size());
+  d.time.resize(n);
+  d.frame.resize(n);
+  d.xyz.resize(n, 3 * numMarkers);
+  for (Eigen::Index r = 0; r < n; ++r) {
+    const auto& row = rows[static_cast<size_t>(r)];
+    d.frame(r) = static_cast<int>(std::lround(row[0]));
+    d.time(r) = row[1];
+    if (r > 0 && !(d.time(r) > d.time(r - 1)))
+      throw InputError(src, "line " + std::to_string(rowLines[static_cast<size_t>(r)]),
+                       "Time does not increase");
+    for (int c = 0; c < 3 * numMarkers; ++c) d.xyz(r, c) = row[static_cast<size_t>(2 + c)] * toM;
+    // A marker with any coordinate missing is missing.
+    for (int m = 0; m < numMarkers; ++m)
+      if (!d.xyz.row(r).segment(3 * m, 3).allFinite())
+        d.xyz.row(r).segment(3 * m, 3).setConstant(std::numeric_limits<double>::quiet_NaN());
+  }
+  return d;
+}
+
+void writeTrc(const std::filesystem::path& file, const MarkerData& d, const std::string& units) {
+  const double toM = unitsToMetres(units, file.string());
+  if (d.xyz.cols() != 3 * d.numMarkers() || d.time.size() != d.xyz.rows())
+    throw InputError(file.string(), "markers",
+                     "inconsistent sizes (3 columns per marker, one time per row)");
+  std::ofstream out(file, std::ios::binary);
+  if (!out) throw InputError(file.string(), "", "cannot open the file for writing");
+  const int n = d.numFrames(), m = d.numMarkers();
+  out << "PathFileType\t4\t(X/Y/Z)\t" << file.filename().string() << "\n";
+  out << "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOri"
+         "gNumFrames\n";
+  const int firstFrame = d.frame.size() == n && n > 0 ? d.frame(0) : 1;
+  out << formatNumber(d.rate_hz) << "\t" << formatNumber(d.rate_hz) << "\t" << n << "\t" << m
+      << "\t" << units << "\t" << formatNumber(d.rate_hz) << "\t" << firstFrame << "\t" << n
+      << "\n";
+  out << "Frame#\tTime";
+  for (const auto& l : d.labels) out << "\t" << l << "\t\t";
+  out << "\n\t";
+  for (int i = 1; i <= m; ++i) out << "\tX" << i << "\tY" << i << "\tZ" << i;
+  out << "\n\n";
+  for (int r = 0; r < n; ++r) {
+    out << (d.frame.size() == n ? d.frame(r) : r + 1) << "\t" << formatNumber(d.time(r));
+    for (int c = 0; c < 3 * m; ++c) {
+      out << "\t";
+      if (std::isfinite(d.xyz(r, c))) out << formatNumber(d.xyz(r, c) / toM);
+    }
+    out << "\n";
+  }
+  if (!out) throw InputError(file.string(), "", "writing failed");
+}
+
+Storage readStorage(const std::filesystem::path& file) {
+  const std::string src = file.string();
+  const auto ls = lines(readAll(file));
+  Storage s;
+  size_t li = 0;
+  bool end = false;
+  for (; li < ls.size(); ++li) {
+    const std::string t = trim(ls[li]);
+    if (t == "endheader") {
+      end = true;
+      ++li;
+      break;
+    }
+    const auto eq = t.find('=');
+    if (eq != std::string::npos) {
+      s.header[trim(t.substr(0, eq))] = trim(t.substr(eq + 1));
+    } else if (li == 0) {
+      s.name = t;
+    } else if (!t.empty()) {
+      // The older format: "datacolumns 19", "datarows 1297", "range 0 1.296".
+      const auto w = splitWhitespace(t);
+      if (!w.empty()) {
+        std::string rest;
+        for (size_t k = 1; k < w.size(); ++k) rest += (k > 1 ? " " : "") + w[k];
+        s.header[w[0]] = rest;
+      }
+    }
+  }
+  if (!end) throw InputError(src, "endheader", "the header does not end with an 'endheader' line");
+  auto it = s.header.find("inDegrees");
+  if (it != s.header.end()) {
+    if (it->second == "yes") {
+      s.in_degrees = true;
+    } else if (it->second != "no") {
+      throw InputError(src, "inDegrees", "expected yes or no, got '" + it->second + "'");
+    }
+  }
+  while (li < ls.size() && blank(ls[li])) ++li;
+  if (li >= ls.size()) throw InputError(src, "column labels", "missing after 'endheader'");
+  // Labels: tab-separated (OpenSim writes tabs), else whitespace-separated.
+  std::vector<std::string> labels;
+  if (ls[li].find('\t') != std::string::npos) {
+    for (auto& l : splitTabs(ls[li]))
+      if (!blank(l)) labels.push_back(trim(l));
+  } else {
+    labels = splitWhitespace(ls[li]);
+  }
+  const int labelLine = static_cast<int>(li + 1);
+  ++li;
+  std::string csv;
+  for (size_t k = 0; k < labels.size(); ++k) csv += (k ? "," : "") + labels[k];
+  csv += "\n";
+  std::vector<int> dataLines;
+  for (; li < ls.size(); ++li) {
+    if (blank(ls[li])) continue;
+    const auto w = splitWhitespace(ls[li]);
+    if (w.size() != labels.size())
+      throw InputError(src, "line " + std::to_string(li + 1),
+                       "expected " + std::to_string(labels.size()) +
+                           " values (the labels on line " + std::to_string(labelLine) + "), got " +
+                           std::to_string(w.size()));
+    for (size_t k = 0; k < w.size(); ++k) {
+      if (!parseNumber(w[k]))
+        throw InputError(
+            src, labels[k],
+            "line " + std::to_string(li + 1) + ": expected a number, got '" + w[k] + "'");
+      csv += (k ? "," : "") + w[k];
+    }
+    csv += "\n";
+    dataLines.push_back(static_cast<int>(li + 1));
+  }
+  s.table = Table::parseCsv(csv, src);
+  auto checkCount = [&](const char* key, int actual) {
+    auto k = s.header.find(key);
+    if (k == s.header.end()) return;
+    auto v = parseNumber(k->second);
+    if (!v || static_cast<int>(*v) != actual)
+      throw InputError(
+          src, key, "the header says " + k->second + ", the file holds " + std::to_string(actual));
+  };
+  checkCount("nRows", s.table.rows());
+  checkCount("nColumns", s.table.cols());
+  checkCount("datarows", s.table.rows());
+  checkCount("datacolumns", s.table.cols());
+  return s;
+}
+
+void writeStorage(const std::filesystem::path& file, const Table& table, const std::string& name,
+                  bool inDegrees) {
+  if (table.cols() == 0 || table.names()[0] != "time")
+    throw InputError(file.string(), "time", "the first column of a storage file must be 'time'");
+  std::ofstream out(file, std::ios::binary);
+  if (!out) throw InputError(file.string(), "", "cannot open the file for writing");
+  out << name << "\nversion=1\nnRows=" << table.rows() << "\nnColumns=" << table.cols()
+      << "\ninDegrees=" << (inDegrees ? "yes" : "no") << "\nendheader\n";
+  for (int c = 0; c < table.cols(); ++c)
+    out << (c ? "\t" : "") << table.names()[static_cast<size_t>(c)];
+  out << "\n";
+  for (int r = 0; r < table.rows(); ++r) {
+    for (int c = 0; c < table.cols(); ++c) out << (c ? "\t" : "") << formatNumber(table(r, c));
+    out << "\n";
+  }
+  if (!out) throw InputError(file.string(), "", "writing failed");
+}
+
+}  // namespace longjump::opensim
