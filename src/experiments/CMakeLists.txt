@@ -1,1 +1,3 @@
-longjump_add_layer(experiments SOURCES layer.cpp DEPS longjump_ocp longjump_muscle longjump_dynamics longjump_io)
+longjump_add_layer(experiments
+  SOURCES phase_dynamics.cpp
+  DEPS longjump_ocp longjump_muscle longjump_dynamics longjump_io)

@@ -1,0 +1,1 @@
+longjump_add_test(test_experiments SOURCES test_phase_dynamics.cpp LIBS longjump_experiments)
