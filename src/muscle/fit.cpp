@@ -235,7 +235,9 @@ Summary summarise(const TorqueMuscle& m, const std::vector<Demand>& demands,
     const double a = m.activationNeeded(d.q, d.qdot, d.d, p);
     s.maxActivation = std::max(s.maxActivation, a);
     if (!(a <= aMax + 1e-6)) ++s.unreachable;
-    if (a < -1e-9) ++s.passiveOver;
+    // passive torque above the demand by more than the solver's tolerance (scaled units)
+    const MuscleState st = m.state(d.q, d.qdot, p);
+    if ((m.fibreTorque(st, 0.0, p) - d.d) / m.defaultIsometricTorque() > 1e-7) ++s.passiveOver;
   }
   for (const auto& x : all) s.maxPassive = std::max(s.maxPassive, m.state(x.q, x.qdot, p).tP.value);
   return s;

@@ -51,6 +51,17 @@ MuscleSource readSource(const TomlTable& parent, const std::string& key) {
     splitRow(t, "strength_from", s.strengthFromRow);
     s.strengthFactor = t.numberInRange("strength_factor", 1e-3, 10, "a factor in (0, 10]");
   }
+  s.passiveZeroAngle_rad = t.optionalNumber("passive_zero_angle_rad");
+  s.passiveOneAngle_rad = t.optionalNumber("passive_one_angle_rad");
+  if (s.passiveZeroAngle_rad.has_value() != s.passiveOneAngle_rad.has_value())
+    t.fail("passive_one_angle_rad", "give both passive_zero_angle_rad and passive_one_angle_rad");
+  if (s.passiveZeroAngle_rad) {
+    if (s.dataSet != "gymnast")
+      t.fail("passive_zero_angle_rad",
+             "only the gymnast set's two-angle passive curve can be moved");
+    if (std::fabs(*s.passiveOneAngle_rad - *s.passiveZeroAngle_rad) < 1e-3)
+      t.fail("passive_one_angle_rad", "expected an angle at least 1e-3 rad from the zero angle");
+  }
   t.rejectUnknownKeys();
   return s;
 }
@@ -194,6 +205,7 @@ TorqueMuscle makeDefaultMuscle(const Subject& subject, const DataSets& data,
   MuscleProvenance prov;
   prov.dataSet = src.dataSet;
   double tauIso = 0, omegaMax = 0;
+  std::string passiveNote;
   if (src.dataSet == "anderson2007") {
     const AndersonRow& r = andersonFor(data, subject, src.row);
     const AndersonMuscle m = andersonMuscle(r, subject.mass_kg, subject.height_m, data.gravity);
@@ -227,9 +239,17 @@ TorqueMuscle makeDefaultMuscle(const Subject& subject, const DataSets& data,
     curves.tvHalfSpeed = r.tvHalfSpeed;
     curves.tvEccentric = r.tvEccentric;
     curves.hasPassive = true;
-    curves.passiveOneAngle_rad = r.passiveOneAngle_rad;
+    const double zero = src.passiveZeroAngle_rad.value_or(r.passiveZeroAngle_rad);
+    const double one = src.passiveOneAngle_rad.value_or(r.passiveOneAngle_rad);
+    curves.passiveOneAngle_rad = one;
     // x = rate (theta - one): x = kPassiveZero at the zero-torque angle.
-    curves.passiveRate_per_rad = kPassiveZero / (r.passiveZeroAngle_rad - r.passiveOneAngle_rad);
+    curves.passiveRate_per_rad = kPassiveZero / (zero - one);
+    if (src.passiveZeroAngle_rad) {
+      std::ostringstream t;
+      t << std::setprecision(4) << "; passive curve moved to 0 at " << zero << " rad, 1 at " << one
+        << " rad";
+      passiveNote = t.str();
+    }
   }
   if (!src.strengthFromSet.empty()) {
     const Strength s = strengthOf(subject, data, src.strengthFromSet, src.strengthFromRow);
@@ -241,6 +261,7 @@ TorqueMuscle makeDefaultMuscle(const Subject& subject, const DataSets& data,
       << "), its maximal speed";
     prov.scaling = t.str();
   }
+  prov.scaling += passiveNote;
   return TorqueMuscle(rule.joint + "_" + src.direction, rule.coordinate, src.direction, mapping,
                       tauIso, omegaMax, curves, prov);
 }

@@ -26,6 +26,10 @@ struct MuscleSource {
   std::string row;        ///< "<joint>,<direction>" of that data set
   std::string strengthFromSet, strengthFromRow;  ///< empty: strength of `row` itself
   double strengthFactor = 1;
+  /// Optional replacement of a gymnast row's passive angles (zero and one isometric
+  /// torque, in the data's angle): used to put the unit curves' passive torque at the
+  /// ends of the coordinate's range.
+  std::optional<double> passiveZeroAngle_rad, passiveOneAngle_rad;
 };
 
 /// The rule of one coordinate (after expanding "{side}").

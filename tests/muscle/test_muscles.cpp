@@ -97,6 +97,7 @@ TEST(DefaultMuscles, CurvesHitTheirDefiningAnglesThroughTheJointMapping) {
   const MuscleSet set =
       MuscleSet::defaults(subject("nonamputee"), allRuleCoordinates(), musclemodels());
   const DataSets data = DataSets::load(musclemodels());
+  const DefaultRules rules = DefaultRules::load(musclemodels());
   for (const TorqueMuscle& m : set.muscles()) {
     const MuscleCurves& c = m.curves();
     // t_A = 1 at the peak (in our coordinate), 0 beyond the width
@@ -110,14 +111,21 @@ TEST(DefaultMuscles, CurvesHitTheirDefiningAnglesThroughTheJointMapping) {
     EXPECT_NEAR(m.state(m.jointAngle(c.passiveOneAngle_rad), 0).tP.value, 1.0, 4 * kEps)
         << m.name();
     if (m.provenance().dataSet == "gymnast" || m.provenance().dataSet == "generic") {
-      // t_P = 0 at the gymnast row's zero-torque angle, 1 at its one-torque angle
+      // t_P = 0 at the gymnast row's zero-torque angle, 1 at its one-torque angle (or at
+      // the angles defaults.toml moves them to)
       const auto comma = m.provenance().row.find(',');
       const GymnastRow& r = data.gymnastRow(m.provenance().row.substr(0, comma),
                                             m.provenance().row.substr(comma + 1));
-      EXPECT_NEAR(m.state(m.jointAngle(r.passiveZeroAngle_rad), 0).tP.value, 0.0, 1e-15)
-          << m.name();
-      EXPECT_NEAR(m.state(m.jointAngle(r.passiveOneAngle_rad), 0).tP.value, 1.0, 4 * kEps)
-          << m.name();
+      const CoordinateRule& rule = rules.rule(m.dof());
+      const MuscleSource& src = m.mapping().torqueSign > 0 ? rule.positive : rule.negative;
+      const double zero = src.passiveZeroAngle_rad.value_or(r.passiveZeroAngle_rad);
+      const double one = src.passiveOneAngle_rad.value_or(r.passiveOneAngle_rad);
+      EXPECT_NEAR(m.state(m.jointAngle(zero), 0).tP.value, 0.0, 1e-15) << m.name();
+      EXPECT_NEAR(m.state(m.jointAngle(one), 0).tP.value, 1.0, 4 * kEps) << m.name();
+      // the documented choice for the unit curves: moved to the ends of the model's range
+      if (m.provenance().dataSet == "generic") {
+        EXPECT_TRUE(src.passiveZeroAngle_rad.has_value()) << m.name();
+      }
     }
   }
 }
@@ -163,6 +171,13 @@ TEST(DefaultMuscles, EveryActuatedCoordinateOfBothModelsHasALimit) {
         EXPECT_EQ(limits.coordinates()[k], m.dofs()[m.actuatedDofs()[k]].name);
         EXPECT_GT(limits.positiveMuscle(k).defaultIsometricTorque(), 0);
         EXPECT_GT(limits.negativeMuscle(k).defaultIsometricTorque(), 0);
+      }
+      // The unit curves' passive torque is zero inside the model's coordinate range.
+      for (const TorqueMuscle& mu : set.muscles()) {
+        if (mu.provenance().dataSet != "generic") continue;
+        const auto& d = m.dofs()[m.dofIndex(mu.dof())];
+        for (double q = d.lower; q <= d.upper; q += 0.01)
+          EXPECT_EQ(mu.state(q, 0).tP.value, 0.0) << mu.name() << " at " << q;
       }
       for (const auto& d : m.dofs())
         if (d.passive_spring) {

@@ -1,0 +1,92 @@
+#!/usr/bin/python3
+"""Draws the joint torque limits written by `longjump limits`.
+
+usage: plot_limits.py LIMITS_JSON OUTPUT_PNG
+
+LIMITS_JSON is the manifest `longjump limits` writes (limits.json): one entry per
+coordinate with its surface CSV (columns q, qdot, tau_min, tau_max on a q x qdot grid),
+its angle range and the speed range. One coordinate: tau_min/tau_max over the angle at
+three speeds, and both surfaces over angle and speed as filled contours. Several: the
+curves over the angle at three speeds, one panel per coordinate.
+Debian's python3 with numpy and matplotlib only.
+"""
+import json
+import math
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def read_csv(path):
+    """A CSV of longjump's Table: '#' comment lines, one header line, numbers."""
+    with open(path) as f:
+        lines = [line for line in f if not line.startswith("#") and line.strip()]
+    return np.genfromtxt(lines, delimiter=",", names=True)
+
+DEG = 180.0 / math.pi
+
+
+def read_surface(path):
+    data = read_csv(path)
+    q = np.unique(data["q"])
+    v = np.unique(data["qdot"])
+    shape = (len(q), len(v))  # rows were written q-major
+    return q, v, data["tau_min"].reshape(shape), data["tau_max"].reshape(shape)
+
+
+def curves(ax, q, v, tmin, tmax, title):
+    colours = {"-": "tab:blue", "0": "black", "+": "tab:red"}
+    for frac, key in ((-0.5, "-"), (0.0, "0"), (0.5, "+")):
+        j = int(np.argmin(np.abs(v - frac * v.max())))
+        label = "qdot = %.0f deg/s" % (v[j] * DEG)
+        ax.plot(q * DEG, tmax[:, j], color=colours[key], label=label)
+        ax.plot(q * DEG, tmin[:, j], color=colours[key], linestyle="--")
+    ax.axhline(0, color="grey", linewidth=0.5)
+    ax.set_title(title, fontsize=9)
+    ax.set_xlabel("q / deg", fontsize=8)
+    ax.set_ylabel("torque / N m", fontsize=8)
+    ax.tick_params(labelsize=7)
+
+
+def main():
+    if len(sys.argv) != 3:
+        sys.exit(__doc__)
+    with open(sys.argv[1]) as f:
+        manifest = json.load(f)
+    dofs = manifest["dofs"]
+    name = "%s (%s)" % (manifest["subject"], manifest["variant"])
+    if len(dofs) == 1:
+        d = dofs[0]
+        q, v, tmin, tmax = read_surface(d["csv"])
+        fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
+        curves(axes[0], q, v, tmin, tmax, "%s %s: tau_max (solid), tau_min (dashed)" % (name, d["dof"]))
+        axes[0].legend(fontsize=7)
+        for ax, t, label in ((axes[1], tmax, "tau_max"), (axes[2], tmin, "tau_min")):
+            c = ax.contourf(q * DEG, v * DEG, t.T, levels=21, cmap="RdBu_r",
+                            vmin=-np.abs(t).max(), vmax=np.abs(t).max())
+            ax.contour(q * DEG, v * DEG, t.T, levels=[0], colors="k", linewidths=0.8)
+            fig.colorbar(c, ax=ax, label="%s / N m" % label)
+            ax.set_xlabel("q / deg")
+            ax.set_ylabel("qdot / (deg/s)")
+            ax.set_title("%s(q, qdot) of %s" % (label, d["dof"]), fontsize=9)
+    else:
+        cols = 5
+        rows = int(math.ceil(len(dofs) / cols))
+        fig, axes = plt.subplots(rows, cols, figsize=(3.4 * cols, 2.8 * rows), squeeze=False)
+        for i, d in enumerate(dofs):
+            q, v, tmin, tmax = read_surface(d["csv"])
+            curves(axes[i // cols][i % cols], q, v, tmin, tmax, d["dof"])
+        for i in range(len(dofs), rows * cols):
+            axes[i // cols][i % cols].axis("off")
+        axes[0][0].legend(fontsize=6)
+        fig.suptitle("Joint torque limits of %s: tau_max solid, tau_min dashed" % name)
+    fig.tight_layout()
+    fig.savefig(sys.argv[2], dpi=110)
+
+
+if __name__ == "__main__":
+    main()
