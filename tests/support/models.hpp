@@ -2,6 +2,7 @@
 // The four models of the paper (two athletes x two variants), built once per test binary,
 // and random states for property tests.
 #include <Eigen/Core>
+#include <ostream>
 #include <random>
 #include <string>
 
@@ -54,6 +55,8 @@ struct ModelCase {
 inline std::string caseName(const ModelCase& c) {
   return c.subject + (c.variant == Variant::ThreeD ? "_3d" : "_2dplus");
 }
+/// Readable test names in CTest instead of a byte dump.
+inline void PrintTo(const ModelCase& c, std::ostream* os) { *os << caseName(c); }
 inline const ModelCase kAllModels[] = {{"nonamputee", Variant::ThreeD},
                                        {"nonamputee", Variant::TwoDPlus},
                                        {"amputee", Variant::ThreeD},
