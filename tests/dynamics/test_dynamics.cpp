@@ -360,3 +360,42 @@ TEST(Simulation, BadPhaseSequencesAreRejected) {
   EXPECT_THROW(parsePhaseSequence("fly", m), InputError);
   EXPECT_NO_THROW(parsePhaseSequence("flight,touchdown:rsp_tip,contact:rsp_tip,flight", m));
 }
+
+// --- whole-body quantities ------------------------------------------------------------------
+
+TEST(HeadAngle, IsTheSumOfTheSagittalAnglesAboveTheGround) {
+  for (Variant v : {Variant::TwoDPlus, Variant::ThreeD}) {
+    const Model& m = model("nonamputee", v);
+    MultibodyDynamics dyn(m);
+    Eigen::VectorXd q = m.referenceQ(), qd = Eigen::VectorXd::Zero(m.nq());
+    dyn.setState(q, qd);
+    EXPECT_NEAR(dyn.headAngle(), 0.0, 1e-14);
+    // Pelvis pitch, lumbar, thoracic and neck flexion all rotate about +y: they add up.
+    q[m.dofIndex("pelvis_pitch")] = 0.2;
+    q[m.dofIndex("lumbar_flexion")] = 0.1;
+    q[m.dofIndex("thoracic")] = -0.05;
+    q[m.dofIndex("neck")] = 0.15;
+    q[m.dofIndex("hip_r_flexion")] = 0.7;  // legs do not matter
+    dyn.setState(q, qd);
+    EXPECT_NEAR(dyn.headAngle(), 0.4, 1e-12) << toString(v);
+  }
+}
+
+TEST(ContactInvariants, VanishAfterTouchdownAndMeasureTheDrift) {
+  const Model& m = model("amputee", Variant::TwoDPlus);
+  MultibodyDynamics dyn(m);
+  ContactPoint c = ContactPoint::of(m, "rsp_tip");
+  std::mt19937 rng(9);
+  Eigen::VectorXd q = randomQ(m, rng), before = randomVector(m.nq(), 0.5, rng);
+  Eigen::VectorXd after(m.nq()), impulse(c.size());
+  dyn.applyImpactMap(c, q, before, after, impulse);
+  dyn.setState(q, after);
+  const Eigen::Vector3d anchor = dyn.pointPosition(c.point);
+  EXPECT_LT(dyn.contactPositionResidual(c, anchor).norm(), 1e-15);
+  EXPECT_LT(dyn.contactVelocityResidual(c).norm(), 1e-10);
+  // Away from the anchor, g_pos is the displacement along the constrained axes.
+  Eigen::VectorXd g = dyn.contactPositionResidual(c, anchor - Eigen::Vector3d(0.1, 0.7, -0.2));
+  ASSERT_EQ(g.size(), 2);
+  EXPECT_NEAR(g[0], 0.1, 1e-15);
+  EXPECT_NEAR(g[1], -0.2, 1e-15);
+}
