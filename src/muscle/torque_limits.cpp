@@ -142,4 +142,44 @@ void TorqueBoundConstraint::evalWithJacobian(const Eigen::Ref<const Eigen::Vecto
   }
 }
 
+void TorqueBoundConstraint::evalWithDenseJacobian(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                                  Eigen::Ref<Eigen::VectorXd> g,
+                                                  Eigen::Ref<Eigen::MatrixXd> gx) const {
+  const int n = limits_.size();
+  checkSize("TorqueBoundConstraint: x", nx_, x.size());
+  checkSize("TorqueBoundConstraint: g", 2 * n, g.size());
+  checkSize("TorqueBoundConstraint: Jacobian rows", 2 * n, gx.rows());
+  checkSize("TorqueBoundConstraint: Jacobian columns", nx_, gx.cols());
+  for (int k = 0; k < n; ++k) {
+    const int i = limits_.qIndex()[k];
+    const double q = x[qOff_ + i], qd = x[qdotOff_ + i], tau = x[tauOff_ + k];
+    const MuscleTorque p = limits_.positiveMuscle(k).torque(q, qd, 1.0);
+    const MuscleTorque m = limits_.negativeMuscle(k).torque(q, qd, 1.0);
+    g[k] = tau - (m.tau + p.passive);
+    gx(k, qOff_ + i) = -(m.dtau_dq + p.dpassive_dq);
+    gx(k, qdotOff_ + i) = -(m.dtau_dqdot + p.dpassive_dqdot);
+    gx(k, tauOff_ + k) = 1.0;
+    g[n + k] = (p.tau + m.passive) - tau;
+    gx(n + k, qOff_ + i) = p.dtau_dq + m.dpassive_dq;
+    gx(n + k, qdotOff_ + i) = p.dtau_dqdot + m.dpassive_dqdot;
+    gx(n + k, tauOff_ + k) = -1.0;
+  }
+}
+
+std::vector<std::string> TorqueBoundConstraint::outputNames() const {
+  std::vector<std::string> names;
+  for (const auto& c : limits_.coordinates()) names.push_back("tau_min:" + c);
+  for (const auto& c : limits_.coordinates()) names.push_back("tau_max:" + c);
+  return names;
+}
+
+Eigen::VectorXd TorqueBoundConstraint::typicalScale() const {
+  const int n = limits_.size();
+  Eigen::VectorXd s(2 * n);
+  for (int k = 0; k < n; ++k)
+    s[k] = s[n + k] = std::max(limits_.positiveMuscle(k).isometricTorque(),
+                               limits_.negativeMuscle(k).isometricTorque());
+  return s;
+}
+
 }  // namespace longjump::muscle

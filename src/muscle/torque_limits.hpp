@@ -11,6 +11,7 @@
 // Jacobian is diagonal: d tau_max[k] / d q[dof(k)] and d tau_max[k] / d qdot[dof(k)].
 // Evaluation is allocation-free and vectorised over all actuated coordinates of a model.
 #include <Eigen/Core>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -84,6 +85,17 @@ class TorqueBoundConstraint {
   /// g and the Jacobian values (order of jacobianStructure()).
   void evalWithJacobian(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> g,
                         Eigen::Ref<Eigen::VectorXd> jacobianValues) const;
+  /// g and the dense Jacobian dg/dx (rows() x stateSize()); writes only the 3 non-zeros
+  /// per row, so gx must come zero-filled (as ocp::NodeFunction::calcJacobian gets it).
+  void evalWithDenseJacobian(const Eigen::Ref<const Eigen::VectorXd>& x,
+                             Eigen::Ref<Eigen::VectorXd> g, Eigen::Ref<Eigen::MatrixXd> gx) const;
+
+  /// "tau_min:<coordinate>" rows, then "tau_max:<coordinate>" (g = tau - tau_min and
+  /// tau_max - tau).
+  std::vector<std::string> outputNames() const;
+  /// A typical magnitude per row for the NLP's scaling: the larger isometric torque of the
+  /// coordinate's two muscles (N m).
+  Eigen::VectorXd typicalScale() const;
 
  private:
   TorqueLimits limits_;

@@ -387,8 +387,16 @@ TEST(DerivativeBattery, BoundsAndPathConstraintMatchCentralDifferences) {
       con.eval(x, g2);
       EXPECT_EQ((g - g2).norm(), 0.0);
       Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(2 * n, x.size());
+      Eigen::MatrixXd direct = Eigen::MatrixXd::Zero(2 * n, x.size());
+      Eigen::VectorXd g3(2 * n);
+      con.evalWithDenseJacobian(x, g3, direct);
+      EXPECT_EQ((g3 - g).norm(), 0.0);
+      EXPECT_EQ(con.outputNames().size(), static_cast<size_t>(2 * n));
+      EXPECT_EQ(con.outputNames()[n], "tau_max:" + limits.coordinates()[0]);
+      EXPECT_GT(con.typicalScale().minCoeff(), 0.0);
       for (size_t e = 0; e < structure.size(); ++e)
         dense(structure[e].first, structure[e].second) += jac[e];
+      EXPECT_EQ((dense - direct).norm(), 0.0);
       for (int j = 0; j < x.size(); ++j) {
         const double h = kH * (j < 2 * nq && j >= nq ? 10.0 : 1.0);
         Eigen::VectorXd xp = x, xm = x, gp(2 * n), gm(2 * n);
