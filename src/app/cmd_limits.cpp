@@ -291,6 +291,10 @@ void runFit(const FitOptionsCli& o, const GlobalOptions& global) {
   const Subject subject = loadSubject(resolveSubjectFile(o.subject, global.root));
   const std::string source = o.motion;
   if (!fs::exists(o.motion)) throw InputError(o.motion, "", "no such motion file");
+  if (fs::is_directory(o.motion))
+    throw InputError(o.motion, "",
+                     "a folder: pass the motion CSV inside it (time, q by coordinate, "
+                     "<dof>_qdot, <dof>_tau)");
   Table table = Table::readCsv(o.motion);
   table.checkFinite();  // NaN or infinity: one message naming column and row
   const auto timeName = firstColumn(table, {motion_columns::kTime, "t"});

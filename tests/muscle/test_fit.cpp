@@ -7,6 +7,7 @@
 #include "common/error.hpp"
 #include "fixtures.hpp"
 #include "muscle/fit.hpp"
+#include "muscle/fit_motion.hpp"
 
 using namespace longjump;
 using namespace longjump::muscle;
@@ -141,4 +142,34 @@ TEST(Fit, RejectsBadInput) {
   FitOptions o;
   o.activationMax = 1.5;
   EXPECT_THROW(fitMuscle(m, {{0.5, 0.0, -10}}, o), InputError);
+}
+
+TEST(FitMotion, VelocitiesFromFilteredAnglesAndClearErrors) {
+  // 250 Hz samples of a 1.5 Hz movement: the 10 Hz zero-lag filter passes it (gain > 0.99
+  // at 1.5 Hz) and second-order central differences are good to (2 pi f dt)^2 / 6 ~ 2e-3.
+  const int n = 251;
+  Eigen::VectorXd t(n), q(n);
+  for (int i = 0; i < n; ++i) {
+    t[i] = i * 0.004;
+    q[i] = 0.8 * std::sin(2 * M_PI * 1.5 * t[i]);
+  }
+  const SmoothedAngles s = smoothAndDifferentiate(t, q, 10.0, "motion.csv", "knee_r");
+  const double peakSpeed = 0.8 * 2 * M_PI * 1.5;
+  for (int i = 10; i < n - 10; ++i) {
+    EXPECT_NEAR(s.q[i], q[i], 0.01 * 0.8) << i;
+    EXPECT_NEAR(s.qdot[i], peakSpeed * std::cos(2 * M_PI * 1.5 * t[i]), 0.01 * peakSpeed) << i;
+  }
+  // Without the filter the angles are used as they are.
+  const SmoothedAngles raw = smoothAndDifferentiate(t, q, 0.0, "motion.csv", "knee_r");
+  EXPECT_EQ((raw.q - q).norm(), 0.0);
+  // Non-uniform times with the filter on, decreasing times, too few samples: clear errors.
+  Eigen::VectorXd t2 = t;
+  t2[100] += 0.001;
+  EXPECT_THROW(smoothAndDifferentiate(t2, q, 10.0, "motion.csv", "knee_r"), InputError);
+  EXPECT_NO_THROW(smoothAndDifferentiate(t2, q, 0.0, "motion.csv", "knee_r"));
+  t2[100] = t2[99];
+  EXPECT_THROW(smoothAndDifferentiate(t2, q, 0.0, "motion.csv", "knee_r"), InputError);
+  EXPECT_THROW(smoothAndDifferentiate(t.head(2), q.head(2), 0.0, "motion.csv", "knee_r"),
+               InputError);
+  EXPECT_THROW(smoothAndDifferentiate(t, q, 200.0, "motion.csv", "knee_r"), InputError);
 }
