@@ -34,6 +34,10 @@ struct ExampleArgs {
   bool checkDerivatives = false;
   std::string save;
   std::string warmStart;
+  double rtol = 0;
+  double maxStep = -1;
+  int sensErrorTest = -1;
+  double fdStep = 1e-5;
 };
 
 ocp::HessianApproximation parseHessian(const std::string& s) {
@@ -72,6 +76,12 @@ void runExample(const ExampleArgs& a) {
   if (a.name.empty()) throw InputError("example", "NAME", "give an example name or --list");
   if (a.threads < 1) throw InputError("--threads", "", "must be at least 1");
   ocp::Example ex = ocp::makeExample(a.name, a.intervals);
+  if (a.rtol > 0) {
+    ex.problem.integrator.relativeTolerance = a.rtol;
+    ex.problem.integrator.absoluteTolerance = a.rtol;
+  }
+  if (a.maxStep >= 0) ex.problem.integrator.maxStepFraction = a.maxStep;
+  if (a.sensErrorTest >= 0) ex.problem.integrator.sensitivitiesInErrorTest = a.sensErrorTest == 1;
   ocp::SolverOptions opt;
   opt.hessian = parseHessian(a.hessian);
   opt.evaluation.threads = a.threads;
@@ -88,7 +98,8 @@ void runExample(const ExampleArgs& a) {
   nlohmann::json check;
   if (a.checkDerivatives) {
     ocp::MultipleShooting& nlp = solver.nlp();
-    ocp::DerivativeCheckReport rep = ocp::checkDerivatives(nlp, nlp.pack(guess));
+    ocp::DerivativeCheckReport rep =
+        ocp::checkDerivatives(nlp, nlp.pack(guess), {a.fdStep, 1e-6, 10});
     if (!a.json) std::cout << rep.format();
     check = {{"max_jacobian_error", rep.maxJacobianError},
              {"max_gradient_error", rep.maxGradientError},
@@ -168,6 +179,14 @@ void addExampleCommand(CLI::App& app, const GlobalOptions& /*global*/) {
   cmd->add_option("--save", args->save,
                   "write the current iterate to this JSON file at every iteration and at the end");
   cmd->add_option("--warm-start", args->warmStart, "start from a saved iterate");
+  cmd->add_option("--fd-step", args->fdStep,
+                  "derivative check: central-difference step relative to the typical values");
+  cmd->add_option("--rtol", args->rtol,
+                  "CVODES relative (and, times the typical values, absolute) tolerance");
+  cmd->add_option("--max-step", args->maxStep,
+                  "CVODES maximum step as a fraction of a shooting interval (0: none)");
+  cmd->add_option("--sensitivity-error-test", args->sensErrorTest,
+                  "1: include the sensitivities in CVODES' error test, 0: leave them out");
   cmd->callback([args] { runExample(*args); });
 }
 

@@ -45,6 +45,17 @@ std::shared_ptr<const NodeFunction> controlSquared(double factor) {
       std::vector<std::string>{"u^2"});
 }
 
+/// The textbook problems start from zero controls, where the states are linear in time: CVODES
+/// then covers a whole interval in a few steps chosen for the states alone and leaves the control
+/// sensitivities unresolved (50 % off at the initial guess). Including the sensitivities in the
+/// error test costs nothing here; the engine's default (left out, PITFALLS.md) is for the
+/// biomechanical phases, whose states are never trivially integrable.
+IntegratorOptions textbookIntegrator() {
+  IntegratorOptions o;
+  o.sensitivitiesInErrorTest = true;
+  return o;
+}
+
 double maxControlError(const Problem& problem, const Iterate& it,
                        const std::function<double(double)>& uStar) {
   const Phase& ph = problem.phases[0];
@@ -92,6 +103,7 @@ Example doubleIntegratorExample(int N, ControlType type, bool leastSquares) {
                     : type == ControlType::PiecewiseLinear ? "double-integrator"
                                                            : "double-integrator-pwc";
   ex.problem.phases.push_back(ph);
+  ex.problem.integrator = textbookIntegrator();
   ex.problem.objectiveScale = 10.0;
   ex.name = ex.problem.name;
   ex.description =
@@ -144,6 +156,7 @@ Example brysonDenhamExample(int N) {
   ph.lagrangeTerms.push_back({"control", 1.0, controlSquared(0.5)});
   ex.problem.name = "bryson-denham";
   ex.problem.phases.push_back(ph);
+  ex.problem.integrator = textbookIntegrator();
   ex.problem.objectiveScale = 1.0;
   ex.name = ex.problem.name;
   ex.description =
@@ -180,6 +193,7 @@ Example minTimeExample(int N) {
   ph.controlBounds = Bounds::between(vec({-1}), vec({1}));
   ex.problem.name = "min-time";
   ex.problem.phases.push_back(ph);
+  ex.problem.integrator = textbookIntegrator();
   MayerTerm t;
   t.name = "final time";
   t.nodes = {{0, -1}};
@@ -275,6 +289,7 @@ Example bouncingBallExample(int N) {
       std::vector<std::string>{"x"});
   p.mayerTerms.push_back(dist);
   p.objectiveScale = 10.0;
+  p.integrator = textbookIntegrator();
   ex.name = p.name;
   ex.description =
       "bouncing ball: launch speed 10 m/s from the origin, one bounce with restitution 0.5 (jump "

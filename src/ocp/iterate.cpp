@@ -102,6 +102,7 @@ nlohmann::json toJson(const Problem& problem, const Iterate& it, const nlohmann:
   auto vec = [](const Eigen::VectorXd& v) {
     return std::vector<double>(v.data(), v.data() + v.size());
   };
+  j["barrier"] = it.barrier;
   if (it.constraintMultipliers.size() || it.lowerBoundMultipliers.size() ||
       it.upperBoundMultipliers.size())
     j["multipliers"] = {{"constraints", vec(it.constraintMultipliers)},
@@ -194,6 +195,7 @@ Iterate fromJson(const Problem& problem, const nlohmann::json& j, const std::str
       }
       it.phases.push_back(std::move(p));
     }
+    if (!interpolated) it.barrier = j.value("barrier", 0.0);
     const auto& params = j.at("parameters");
     it.parameters.resize(problem.parameters.size());
     for (size_t g = 0; g < problem.parameters.size(); ++g) {

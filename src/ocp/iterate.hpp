@@ -26,6 +26,8 @@ struct Iterate {
   Eigen::VectorXd constraintMultipliers;
   Eigen::VectorXd lowerBoundMultipliers;
   Eigen::VectorXd upperBoundMultipliers;
+  /// Ipopt's barrier parameter at this iterate (0: unknown); a warm start continues from it.
+  double barrier = 0.0;
 };
 
 /// Absolute node times of a phase (size N+1).

@@ -294,7 +294,11 @@ class OcpTnlp : public Ipopt::TNLP {
     }
     if (!opt_.checkpointFile.empty() && haveDerivs_) {
       try {
-        saveIterate(opt_.checkpointFile, L_.problem, nlp_.unpack(derivZ_),
+        // Primal values and the barrier parameter (Ipopt 3.11 gives no multipliers in TNLP
+        // form during the solve; the final iterate written by solve() has them).
+        Iterate cp = nlp_.unpack(derivZ_);
+        cp.barrier = mu;
+        saveIterate(opt_.checkpointFile, L_.problem, cp,
                     {{"iteration", iter}, {"objective", obj_value}, {"status", "in progress"}});
       } catch (const std::exception& e) {
         if (opt_.progress)
@@ -427,7 +431,16 @@ SolveResult Solver::solve(const Iterate& guess) {
   const bool warm = guess.constraintMultipliers.size() == nlp.numConstraints() &&
                     guess.lowerBoundMultipliers.size() == nlp.numVariables() &&
                     guess.upperBoundMultipliers.size() == nlp.numVariables();
-  if (warm) setS("warm_start_init_point", "yes");
+  if (warm) {
+    // Continue from the saved multipliers and barrier parameter instead of re-centring.
+    setS("warm_start_init_point", "yes");
+    setN("mu_init", guess.barrier > 0 ? guess.barrier : 1e-6);
+    setN("warm_start_bound_push", 1e-9);
+    setN("warm_start_slack_bound_push", 1e-9);
+    setN("warm_start_mult_bound_push", 1e-9);
+  } else if (guess.barrier > 0) {
+    setN("mu_init", guess.barrier);
+  }
   for (const auto& [k, v] : o.ipoptStringOptions) setS(k, v);
   for (const auto& [k, v] : o.ipoptNumericOptions) setN(k, v);
   for (const auto& [k, v] : o.ipoptIntegerOptions) setI(k, v);
@@ -457,6 +470,7 @@ SolveResult Solver::solve(const Iterate& guess) {
     r.iterate.constraintMultipliers = tnlp->finalLambda;
     r.iterate.lowerBoundMultipliers = tnlp->finalZL;
     r.iterate.upperBoundMultipliers = tnlp->finalZU;
+    r.iterate.barrier = tnlp->last.mu;
   } else {
     r.status =
         rs == Ipopt::Invalid_Number_Detected ? SolveStatus::EvaluationError : SolveStatus::Failed;

@@ -150,7 +150,13 @@ DerivativeCheckReport checkDerivatives(MultipleShooting& nlp, const Eigen::Vecto
   };
   Eigen::VectorXd zp = z, gp, gm;
   double fp, fm;
+  const detail::Layout& L = nlp.layout();
   for (int j = 0; j < n; ++j) {
+    // Fixed durations and parameters have no Jacobian columns by design.
+    const detail::VarKind kind = L.varInfo[j].kind;
+    if ((kind == detail::VarKind::Duration || kind == detail::VarKind::Parameter) &&
+        L.zl[j] == L.zu[j])
+      continue;
     const double d = options.perturbation * zs[j];
     zp[j] = z[j] + d;
     const double hi = zp[j];

@@ -120,8 +120,10 @@ class MultipleShooting {
 // differences (perturbation relative to each variable's typical value).
 
 struct DerivativeCheckOptions {
-  double perturbation = 1e-6;  ///< times the variable's scale
-  double tolerance = 1e-6;     ///< on the scaled error below
+  /// Times the variable's typical value. Central differences of integrated values carry the
+  /// integrator's noise divided by the step: check with tight tolerances (rtol 1e-12).
+  double perturbation = 1e-5;
+  double tolerance = 1e-6;  ///< on the scaled error below
   int worstEntries = 10;
 };
 

@@ -1,1 +1,3 @@
-# tests of the ocp layer are added here
+longjump_add_test(test_ocp
+  SOURCES test_problem.cpp test_derivatives.cpp test_solve.cpp test_cli.cpp
+  LIBS longjump_ocp)

@@ -162,8 +162,11 @@ IntervalIntegrator::IntervalIntegrator(const IntervalSetup& setup, SUNContext ct
     if (nL_ > 0) {
       yQS_ = N_VCloneVectorArray(ns_, yQ_);
       for (int j = 0; j < ns_; ++j) N_VConst(0.0, yQS_[j]);
-      check(CVodeQuadSensInit(mem_, rhsMode == SensitivityRhs::Engine ? cvQuadSens : nullptr, yQS_),
-            "CVodeQuadSensInit");
+      // Always our quadrature-sensitivity RHS: CVODES 6.4's difference quotients for
+      // quadrature sensitivities crash in CVode (seen with Lagrange terms in
+      // SensitivityRhs::CvodesDifferenceQuotient mode); the comparison mode only concerns the
+      // state sensitivities.
+      check(CVodeQuadSensInit(mem_, cvQuadSens, yQS_), "CVodeQuadSensInit");
       check(CVodeQuadSensEEtolerances(mem_), "CVodeQuadSensEEtolerances");
       check(CVodeSetQuadSensErrCon(mem_, SUNFALSE), "CVodeSetQuadSensErrCon");
     }

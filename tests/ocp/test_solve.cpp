@@ -1,0 +1,257 @@
+// Solves the textbook problems and compares with their analytic optima; thread-count
+// independence of whole solves; robustness (integration failures, iteration limits, infeasible
+// problems, interrupts) and checkpoint/warm start.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <sstream>
+
+#include "common/error.hpp"
+#include "ocp/examples.hpp"
+#include "ocp/problems.hpp"
+#include "ocp/solver.hpp"
+
+namespace longjump::ocp {
+namespace {
+
+SolverOptions quiet(HessianApproximation h = HessianApproximation::BlockBfgs) {
+  SolverOptions o = SolverOptions::quiet();
+  o.hessian = h;
+  o.tolerance = 1e-9;
+  o.maxIterations = 300;
+  return o;
+}
+
+std::filesystem::path tempFile(const std::string& name) {
+  return std::filesystem::path(LONGJUMP_TEST_BINARY_DIR) / ("ocp_" + name);
+}
+
+struct OptimumCase {
+  const char* example;
+  HessianApproximation hessian;
+  double tolerance;  ///< relative, on the objective
+};
+
+class KnownOptimum : public ::testing::TestWithParam<OptimumCase> {};
+
+// Tolerances: the discretisations are exact (see examples.cpp), so what remains is the
+// integration error of the quadratures and states (rtol 1e-9) and Ipopt's tolerance.
+TEST_P(KnownOptimum, MatchesAnalyticValue) {
+  const OptimumCase c = GetParam();
+  Example ex = makeExample(c.example);
+  Solver solver(ex.problem, quiet(c.hessian));
+  SolveResult r = solver.solve(ex.guess);
+  ASSERT_TRUE(r.success()) << toString(r.status) << " " << r.statusText;
+  const double expected = std::isnan(ex.discreteOptimum) ? ex.knownOptimum : ex.discreteOptimum;
+  EXPECT_NEAR(r.objective, expected, c.tolerance * std::abs(expected)) << ex.name;
+  EXPECT_LT(r.primalInfeasibility, 1e-7);
+  ASSERT_TRUE(ex.error);
+  // Solution checks: controls within 1e-3 of the analytic control at the nodes (the control is
+  // less well determined than the objective), the optimal time to 1e-6, the launch angle to
+  // 0.01 degree.
+  const double err = ex.error(r.iterate);
+  const double bound = ex.errorName == "max_control_error" ? 1e-3
+                       : ex.errorName == "duration_error"  ? 1e-6
+                                                           : 1e-2;
+  EXPECT_LT(err, bound) << ex.name << " " << ex.errorName;
+  // The breakdown sums to the objective.
+  double sum = 0;
+  for (const auto& t : r.breakdown) sum += t.contribution();
+  EXPECT_NEAR(sum, r.objective, 1e-9 * std::max(1.0, std::abs(r.objective)));
+  std::printf("[ iterations ] %-22s %-14s %3d iterations, objective %.10g (known %.10g)\n",
+              ex.name.c_str(),
+              c.hessian == HessianApproximation::BlockBfgs ? "block-bfgs" : "limited-memory",
+              r.iterations, r.objective, expected);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Textbook, KnownOptimum,
+    ::testing::Values(OptimumCase{"double-integrator", HessianApproximation::BlockBfgs, 1e-6},
+                      OptimumCase{"double-integrator", HessianApproximation::LimitedMemory, 1e-6},
+                      OptimumCase{"double-integrator-pwc", HessianApproximation::BlockBfgs, 1e-6},
+                      OptimumCase{"double-integrator-lsq", HessianApproximation::BlockBfgs, 1e-6},
+                      OptimumCase{"bryson-denham", HessianApproximation::BlockBfgs, 1e-6},
+                      OptimumCase{"bryson-denham", HessianApproximation::LimitedMemory, 1e-6},
+                      OptimumCase{"min-time", HessianApproximation::BlockBfgs, 1e-6},
+                      OptimumCase{"min-time", HessianApproximation::LimitedMemory, 1e-6},
+                      OptimumCase{"bouncing-ball", HessianApproximation::BlockBfgs, 1e-6},
+                      OptimumCase{"bouncing-ball", HessianApproximation::LimitedMemory, 1e-6}),
+    [](const auto& info) {
+      std::string n = std::string(info.param.example) +
+                      (info.param.hessian == HessianApproximation::BlockBfgs ? "_block" : "_lbfgs");
+      for (char& ch : n)
+        if (ch == '-') ch = '_';
+      return n;
+    });
+
+// The discrete optimum of the piecewise-constant double integrator converges to the continuous
+// one as 12/(1 - 1/N^2).
+TEST(KnownOptimum, PiecewiseConstantConvergesAtSecondOrder) {
+  for (int N : {4, 10}) {
+    Example ex = makeExample("double-integrator-pwc", N);
+    SolveResult r = Solver(ex.problem, quiet()).solve(ex.guess);
+    ASSERT_TRUE(r.success());
+    EXPECT_NEAR(r.objective, 12.0 / (1.0 - 1.0 / (N * N)), 1e-6 * 12);
+  }
+}
+
+TEST(Threads, SolveIsBitIdenticalForOneAndTwoThreads) {
+  Example ex = makeExample("bouncing-ball", 8);
+  auto run = [&](int threads) {
+    SolverOptions o = quiet();
+    o.evaluation.threads = threads;
+    return Solver(ex.problem, o).solve(ex.guess);
+  };
+  SolveResult a = run(1), b = run(2);
+  ASSERT_TRUE(a.success());
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(0, std::memcmp(&a.objective, &b.objective, sizeof(double)));
+  for (size_t i = 0; i < a.iterate.phases.size(); ++i) {
+    const auto& pa = a.iterate.phases[i];
+    const auto& pb = b.iterate.phases[i];
+    EXPECT_EQ(0, std::memcmp(&pa.duration, &pb.duration, sizeof(double)));
+    ASSERT_EQ(pa.states.size(), pb.states.size());
+    EXPECT_EQ(0,
+              std::memcmp(pa.states.data(), pb.states.data(), sizeof(double) * pa.states.size()));
+  }
+}
+
+// A dynamics that cannot be evaluated where |u| > 7 (the Bryson-Denham optimum has |u| <= 6):
+// integration failures inside the iterations are reported to Ipopt as evaluation errors, which
+// shortens its steps, and the solve still converges to the optimum.
+TEST(Robustness, IntegratorFailuresBecomeEvaluationErrors) {
+  Example ex = makeExample("bryson-denham");
+  auto fragile = std::make_shared<LambdaDynamics>(
+      2, 1, 0,
+      [](double, VectorIn x, VectorIn u, VectorIn, VectorOut xd) {
+        if (std::abs(u[0]) > 7) throw NumericalError("control out of the model's range");
+        xd[0] = x[1];
+        xd[1] = u[0];
+      },
+      [](double, VectorIn, VectorIn, VectorIn, MatrixOut fx, MatrixOut fu, MatrixOut) {
+        fx(0, 1) = 1;
+        fu(1, 0) = 1;
+      });
+  ex.problem.phases[0].dynamics = fragile;
+  {
+    Iterate bad = ex.guess;
+    bad.phases[0].controls(0, 5) = 8;
+    MultipleShooting nlp(ex.problem);
+    double f;
+    Eigen::VectorXd g;
+    try {
+      nlp.evalValues(nlp.pack(bad), f, g);
+      ADD_FAILURE() << "no NumericalError";
+    } catch (const NumericalError& e) {
+      EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("phase 0 (arc), interval 4"));
+    }
+    EXPECT_EQ(nlp.stats().failedEvaluations, 1);
+  }
+  SolveResult r = Solver(ex.problem, quiet()).solve(ex.guess);
+  EXPECT_TRUE(r.success()) << r.statusText;
+  EXPECT_NEAR(r.objective, 4.0, 4e-6);
+  EXPECT_GT(r.evaluation.failedEvaluations, 0);
+  std::printf("[ robustness ] %ld failed evaluations during the solve, %d iterations\n",
+              r.evaluation.failedEvaluations, r.iterations);
+}
+
+TEST(Robustness, FailedSolveReturnsAndWritesItsLastIterate) {
+  Example ex = makeExample("bryson-denham");
+  const auto file = tempFile("maxiter.json");
+  std::filesystem::remove(file);
+  SolverOptions o = quiet();
+  o.maxIterations = 3;
+  o.checkpointFile = file;
+  SolveResult r = Solver(ex.problem, o).solve(ex.guess);
+  EXPECT_EQ(r.status, SolveStatus::MaxIterations);
+  EXPECT_FALSE(r.success());
+  EXPECT_EQ(r.iterations, 3);
+  ASSERT_TRUE(std::filesystem::exists(file));
+  // The written iterate is the returned one and resumes the solve.
+  Iterate saved = loadIterate(file, ex.problem);
+  EXPECT_TRUE(saved.phases[0].states.isApprox(r.iterate.phases[0].states));
+  EXPECT_EQ(saved.constraintMultipliers.size(), r.iterate.constraintMultipliers.size());
+  SolveResult resumed = Solver(ex.problem, quiet()).solve(saved);
+  SolveResult fresh = Solver(ex.problem, quiet()).solve(ex.guess);
+  ASSERT_TRUE(resumed.success());
+  EXPECT_NEAR(resumed.objective, 4.0, 4e-6);
+  EXPECT_LE(resumed.iterations, fresh.iterations);
+  std::printf("[ warm start ] resumed after 3 iterations: %d more (from scratch %d)\n",
+              resumed.iterations, fresh.iterations);
+}
+
+TEST(Robustness, InfeasibleProblemEndsWithAClearStatus) {
+  // |u| <= 1 for one second cannot move 1 m from rest to rest (at most 0.25 m).
+  Example ex = makeExample("min-time");
+  ex.problem.phases[0].duration = {1.0, 1.0, 1.0};
+  ex.problem.mayerTerms.clear();
+  ex.problem.phases[0].lagrangeTerms.push_back(
+      {"u2", 1.0,
+       std::make_shared<LambdaNodeFunction>(1, [](const NodePoint&, VectorIn, VectorIn u, VectorIn,
+                                                  VectorOut o) { o[0] = u[0] * u[0]; })});
+  ex.guess.phases[0].duration = 1.0;
+  SolveResult r = Solver(ex.problem, quiet()).solve(ex.guess);
+  EXPECT_FALSE(r.success());
+  EXPECT_TRUE(r.status == SolveStatus::Infeasible || r.status == SolveStatus::StepFailure)
+      << toString(r.status);
+  EXPECT_GT(r.primalInfeasibility, 1e-3);
+  EXPECT_EQ(r.iterate.phases[0].states.cols(), 21);
+}
+
+TEST(Robustness, InterruptStopsWithTheLastIterate) {
+  Example ex = makeExample("bouncing-ball");
+  SolverOptions o = quiet();
+  o.onIteration = [](const IterationInfo& info) { return info.iteration < 2; };
+  SolveResult r = Solver(ex.problem, o).solve(ex.guess);
+  EXPECT_EQ(r.status, SolveStatus::Interrupted);
+  EXPECT_EQ(r.iterations, 2);
+  std::atomic<bool> stop{true};
+  o.onIteration = {};
+  o.interrupt = &stop;
+  r = Solver(ex.problem, o).solve(ex.guess);
+  EXPECT_EQ(r.status, SolveStatus::Interrupted);
+  EXPECT_EQ(r.iterations, 0);
+  EXPECT_EQ(r.iterate.phases.size(), 2u);
+}
+
+TEST(Progress, OneLinePerIterationAndASummaryOrNothing) {
+  Example ex = makeExample("double-integrator", 6);
+  std::ostringstream out;
+  SolverOptions o = quiet();
+  o.progress = &out;
+  SolveResult r = Solver(ex.problem, o).solve(ex.guess);
+  const std::string s = out.str();
+  EXPECT_NE(s.find(" iter   objective"), std::string::npos);
+  EXPECT_NE(s.find("ocp: status solved"), std::string::npos);
+  EXPECT_NE(s.find("integration"), std::string::npos);
+  EXPECT_NE(s.find("lagrange       control"), std::string::npos);
+  int lines = 0;
+  std::istringstream in(s);
+  for (std::string line; std::getline(in, line);)
+    if (line.size() > 4 && std::isdigit(static_cast<unsigned char>(line[3]))) ++lines;
+  EXPECT_EQ(lines, r.iterations + 1);
+  // Silent: nothing on std::cerr.
+  std::ostringstream captured;
+  auto* old = std::cerr.rdbuf(captured.rdbuf());
+  Solver(ex.problem, quiet()).solve(ex.guess);
+  std::cerr.rdbuf(old);
+  EXPECT_EQ(captured.str(), "");
+}
+
+TEST(WarmStart, MultipliersRestartAtTheOptimum) {
+  Example ex = makeExample("bryson-denham");
+  SolveResult first = Solver(ex.problem, quiet()).solve(ex.guess);
+  ASSERT_TRUE(first.success());
+  const auto file = tempFile("optimum.json");
+  saveIterate(file, ex.problem, first.iterate);
+  SolveResult again = Solver(ex.problem, quiet()).solve(loadIterate(file, ex.problem));
+  ASSERT_TRUE(again.success());
+  EXPECT_LE(again.iterations, 5);
+  EXPECT_NEAR(again.objective, first.objective, 1e-8);
+}
+
+}  // namespace
+}  // namespace longjump::ocp
