@@ -2,11 +2,14 @@
 // and its conversion to .trc (markers), .mot/.sto (force platforms) and .csv (analog).
 // `longjump ik RECORDING --subject S --variant 3d|2d+ ...`: marker-based inverse
 // kinematics to a reference motion (cmd_ik part below).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "app/commands.hpp"
 #include "common/error.hpp"
@@ -15,6 +18,9 @@
 #include "io/export.hpp"
 #include "io/forceplate.hpp"
 #include "io/opensim.hpp"
+#include "io/reference.hpp"
+#include "io/table.hpp"
+#include "model/model.hpp"
 
 namespace fs = std::filesystem;
 
@@ -147,9 +153,129 @@ void exportTo(const c3d::File& f, const std::vector<c3d::ForcePlateData>& plates
   }
 }
 
+std::string shellQuote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
 void addIkCommand(CLI::App& app, const GlobalOptions& global) {
-  (void)app;
-  (void)global;
+  struct Options {
+    std::string recording, subject, variant = "3d", markers, static_trial, output, time;
+    std::string up, forward;
+    double marker_lowpass_hz = 0, grf_lowpass_hz = 0;
+    bool json = false, no_figure = false, allow_truncated = false;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand(
+      "ik", "marker-based inverse kinematics: a recording's markers to a reference motion");
+  cmd->add_option("recording", opt->recording, "the recording (.c3d or .trc)")->required();
+  cmd->add_option("--subject", opt->subject, "subject name (subjects/NAME.toml) or file")
+      ->required();
+  cmd->add_option("--variant", opt->variant, "model variant: 3d or 2d+ (fits the sagittal plane)")
+      ->check(CLI::IsMember({"3d", "2d+"}));
+  cmd->add_option("--markers", opt->markers,
+                  "marker set: a name in data/markersets/ or a .toml file (default: the set "
+                  "matching the recording's labels)");
+  cmd->add_option("--static", opt->static_trial,
+                  "static trial (.c3d/.trc) to calibrate height, segment lengths and marker "
+                  "positions from");
+  cmd->add_option("-o,--output", opt->output, "the reference motion CSV to write")->required();
+  cmd->add_option("--time", opt->time, "fit only frames in FIRST:LAST seconds (recording clock)");
+  cmd->add_option("--marker-lowpass", opt->marker_lowpass_hz,
+                  "zero-lag Butterworth low-pass of the marker trajectories, Hz (0 = none)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--grf-lowpass", opt->grf_lowpass_hz,
+                  "zero-lag Butterworth low-pass of the force-platform loads, Hz (0 = none)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--up", opt->up, "the lab's vertical axis (+x ... -z; default: detected)");
+  cmd->add_option("--forward", opt->forward,
+                  "the lab axis of the run direction (default: detected)");
+  cmd->add_flag("--json", opt->json, "print the summary as one JSON object");
+  cmd->add_flag("--no-figure", opt->no_figure, "do not draw the residual figure");
+  cmd->add_flag("--allow-truncated", opt->allow_truncated,
+                "read the complete frames of a C3D file shorter than its header says");
+  cmd->callback([opt, &global]() {
+    ReferenceOptions ro;
+    for (const std::string& f : {opt->recording, opt->static_trial})
+      if (!f.empty() && !fs::exists(f)) throw InputError(f, "", "no such recording");
+    ro.recording = opt->recording;
+    ro.subject_file = resolveSubjectFile(opt->subject, global.root);
+    ro.variant = parseVariant(opt->variant);
+    ro.root = global.root;
+    if (!opt->markers.empty()) ro.marker_set = resolveMarkerSetFile(opt->markers, global.root);
+    ro.static_trial = opt->static_trial;
+    ro.up = opt->up;
+    ro.forward = opt->forward;
+    ro.recording_options.marker_lowpass_hz = opt->marker_lowpass_hz;
+    ro.recording_options.plates.lowpass_cutoff_hz = opt->grf_lowpass_hz;
+    ro.recording_options.allow_truncated = opt->allow_truncated;
+    if (!opt->time.empty()) {
+      const auto colon = opt->time.find(':');
+      auto a = parseNumber(opt->time.substr(0, colon));
+      std::optional<double> b;
+      if (colon != std::string::npos) b = parseNumber(opt->time.substr(colon + 1));
+      if (!a || !b || !(*b > *a))
+        throw InputError(
+            "", "--time",
+            "expected FIRST:LAST in seconds with LAST > FIRST, got '" + opt->time + "'");
+      ro.first_time_s = *a;
+      ro.last_time_s = *b;
+    }
+    const ReferenceResult r = buildReference(ro);
+    const fs::path out(opt->output);
+    auto files = writeReference(r, out);
+    const fs::path residuals = out.parent_path() / (out.stem().string() + "_residuals.csv");
+    std::string figureNote;
+    if (!opt->no_figure) {
+      const fs::path script = global.root / "scripts" / "plot_ik_residuals.py";
+      const fs::path png = out.parent_path() / (out.stem().string() + "_residuals.png");
+      if (fs::exists("/usr/bin/python3") && fs::exists(script)) {
+        const std::string command = "/usr/bin/python3 " + shellQuote(script.string()) + " " +
+                                    shellQuote(residuals.string()) + " -o " +
+                                    shellQuote(png.string()) + " > /dev/null 2>&1";
+        if (std::system(command.c_str()) == 0)
+          files.push_back(png);
+        else
+          figureNote = "the residual figure failed: " + command;
+      } else {
+        figureNote = "no /usr/bin/python3 or " + script.string() + ": no residual figure";
+      }
+    }
+    nlohmann::json j = r.summary();
+    j["files"] = nlohmann::json::array();
+    for (const auto& f : files) j["files"].push_back(f.string());
+    if (!figureNote.empty()) j["warnings"].push_back(figureNote);
+    if (opt->json) {
+      std::cout << j.dump(2) << "\n";
+      return;
+    }
+    std::printf("%s: %d frames of %s fitted with marker set %s (%zu markers)\n",
+                r.recording.source.c_str(), r.recording.numFrames(), r.model->name().c_str(),
+                r.markers.name.c_str(), r.ik_marker_names.size());
+    if (r.calibration)
+      std::printf("static calibration: height %.3f m, static fit RMS %.1f mm\n",
+                  r.calibration->height_m, 1e3 * r.static_fit_rms_m);
+    std::printf("marker RMS: mean %.1f mm, max %.1f mm over frames\n",
+                1e3 * j["marker_rms_m"]["mean"].get<double>(),
+                1e3 * j["marker_rms_m"]["max"].get<double>());
+    std::vector<std::pair<double, std::string>> worst;
+    for (auto& [k, v] : j["per_marker_rms_m"].items())
+      if (v.is_number()) worst.push_back({v.get<double>(), k});
+    std::sort(worst.rbegin(), worst.rend());
+    std::printf("largest per-marker RMS:");
+    for (size_t i = 0; i < worst.size() && i < 5; ++i)
+      std::printf(" %s %.1f mm", worst[i].second.c_str(), 1e3 * worst[i].first);
+    std::printf("\n");
+    for (size_t i = 0; i < r.contacts.size(); ++i)
+      std::printf("contact %zu: plate %d, %s foot, %.4f-%.4f s, peak %.0f N\n", i + 1,
+                  r.contacts[i].plate + 1, r.contact_feet[i].c_str(), r.contacts[i].start_s,
+                  r.contacts[i].end_s, r.contacts[i].peak_normal_N);
+    for (const auto& w : j["warnings"]) std::printf("warning: %s\n", w.get<std::string>().c_str());
+    std::printf("wrote:");
+    for (const auto& f : files) std::printf(" %s", f.string().c_str());
+    std::printf("\n");
+  });
 }
 
 }  // namespace
