@@ -2,6 +2,7 @@
 // the fit end to end on a synthetic motion in a scratch project root, and clear errors for
 // bad input (unknown joint, missing columns, NaNs, a subject outside the data's groups).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -22,7 +23,9 @@ namespace {
 /// A scratch project root with the data the commands need (subjects, musclemodels) and
 /// nothing fitted, so that tests never write into the source tree.
 fs::path scratchRoot(const std::string& name) {
-  const fs::path r = fs::temp_directory_path() / ("longjump_muscle_cli_" + name);
+  // per process: other build folders may run the same tests at the same time
+  const fs::path r =
+      fs::temp_directory_path() / ("longjump_muscle_cli_" + name + "_" + std::to_string(getpid()));
   fs::remove_all(r);
   fs::create_directories(r / "subjects");
   fs::create_directories(r / "musclemodels");
@@ -116,7 +119,8 @@ TEST(LimitsCli, GivesTheBoundsAtAState) {
 }
 
 TEST(LimitsCli, WritesSurfacesAndAFigure) {
-  const fs::path out = fs::temp_directory_path() / "longjump_muscle_cli_plot";
+  const fs::path out =
+      fs::temp_directory_path() / ("longjump_muscle_cli_plot_" + std::to_string(getpid()));
   fs::remove_all(out);
   const auto r = runCli("limits nonamputee --variant 2d+ --dof hip_l_flexion --defaults --out " +
                         out.string());

@@ -1,6 +1,7 @@
 // The default torque muscles per athlete, the published reference values, the joint
 // mapping, the bounds, and one derivative battery over every muscle of both athletes.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -221,7 +222,8 @@ TEST(DefaultMuscles, BadInputGivesClearErrors) {
 }
 
 TEST(FittedFile, RoundTripsAndIsApplied) {
-  const auto dir = std::filesystem::temp_directory_path() / "longjump_test_fitted";
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("longjump_test_fitted_" + std::to_string(getpid()));
   std::filesystem::remove_all(dir);
   FittedFile f;
   f.subject = "nonamputee";
