@@ -225,6 +225,7 @@ Recording transformed(const Recording& rec, const LabToWorld& T) {
 StaticCalibration calibrateStatic(const Recording& st, const MarkerSet& set,
                                   const Subject& subject) {
   StaticCalibration cal;
+  cal.source = st.source;
   const auto idx = matchLabels(set, st.labels);
   auto has = [&](const std::string& role) {
     auto it = set.landmarks.find(role);
@@ -344,8 +345,11 @@ StaticCalibration calibrateStatic(const Recording& st, const MarkerSet& set,
   const double hipZ =
       0.5 * (cal.joint_centres["hip_r"].z() + cal.joint_centres["hip_l"].z()) - floor;
 
-  // Height from the model's proportions: the default model of this subject gives the
-  // shoulder (else hip) joint height as a fraction of the stature.
+  // Height from landmark heights over Winter's (2009, Biomechanics and Motor Control of
+  // Human Movement, Fig. 4.1) proportions of stature: the acromion at 0.818 H (the acromion
+  // markers less a 10 mm marker radius), else the hip (greater trochanter, taken at the hip
+  // joint centre) at 0.530 H. The model's de Leva stack (shoulders at the suprasternale)
+  // would give a lower height; the head-neck segment then fills up to the measured stature.
   const Model ref = Model::build(
       [&] {
         Subject s = subject;
@@ -356,15 +360,17 @@ StaticCalibration calibrateStatic(const Recording& st, const MarkerSet& set,
   auto ws = ref.createWorkspace();
   ws->setQ(ref.referenceQ());
   const double H0 = subject.height_m;
-  const double hip0 = ws->segmentOrigin(ref.segmentIndex("thigh_r")).z();
+  const double hipEstimate = hipZ / 0.530;
   if (arms) {
     const double sh0 = ws->segmentOrigin(ref.segmentIndex("upper_arm_r")).z();
     const double shZ =
         0.5 * (cal.joint_centres["shoulder_r"].z() + cal.joint_centres["shoulder_l"].z()) - floor;
-    cal.height_m = shZ / (sh0 / H0);
-    cal.notes.push_back("height " + fmt(cal.height_m, 3) + " m from the shoulder-centre height " +
-                        fmt(shZ, 3) + " m (the hip height would give " +
-                        fmt(hipZ / (hip0 / H0), 3) + " m)");
+    const double acromion = 0.5 * (at("shoulder_r").z() + at("shoulder_l").z()) - floor - 0.010;
+    cal.height_m = acromion / 0.818;
+    cal.notes.push_back(
+        "height " + fmt(cal.height_m, 3) + " m from the acromion height " + fmt(acromion, 3) +
+        " m over 0.818 (Winter 2009, Fig. 4.1); the hip would give " + fmt(hipEstimate, 3) +
+        " m, the model's own shoulder proportion " + fmt(shZ / (sh0 / H0), 3) + " m");
     L["shoulder_spacing"] =
         (cal.joint_centres["shoulder_r"] - cal.joint_centres["shoulder_l"]).norm();
     if (cal.joint_centres.count("elbow_r") && cal.joint_centres.count("elbow_l"))
@@ -381,10 +387,11 @@ StaticCalibration calibrateStatic(const Recording& st, const MarkerSet& set,
     L["mid_trunk"] = k * m0;
     L["upper_trunk"] = k * u0;
   } else {
-    cal.height_m = hipZ / (hip0 / H0);
+    cal.height_m = hipEstimate;
     cal.notes.push_back("height " + fmt(cal.height_m, 3) + " m from the hip-centre height " +
                         fmt(hipZ, 3) +
-                        " m (no shoulder landmarks); trunk, arm and head lengths from de Leva");
+                        " m over 0.530 (Winter 2009, Fig. 4.1; no shoulder landmarks); trunk, arm "
+                        "and head lengths from de Leva");
   }
   for (auto it = L.begin(); it != L.end();) {
     if (!std::isfinite(it->second)) {
@@ -696,6 +703,56 @@ Table ReferenceResult::groundReactions() const {
   return t;
 }
 
+Table ReferenceResult::overlay() const {
+  const Model& m = *model;
+  const int n = recording.numFrames();
+  std::vector<IkMarker> mk;
+  for (const auto& name : ik_marker_names) {
+    const auto& e = markers.markers[static_cast<size_t>(markers.index(name))];
+    mk.push_back({e.name, m.segmentIndex(e.segment), e.position_m, e.weight});
+  }
+  const auto idx = matchLabels(markers, recording.labels);
+  std::vector<std::string> names = {"time"};
+  for (const auto& s : m.segments())
+    for (const char* a : {"_x", "_y", "_z"}) names.push_back("seg_" + s.name + a);
+  for (const auto& p : m.points())
+    for (const char* a : {"_x", "_y", "_z"}) names.push_back("pt_" + p.name + a);
+  for (const auto& k : mk)
+    for (const char* a : {"_x", "_y", "_z"}) names.push_back("rec_" + k.name + a);
+  for (const auto& k : mk)
+    for (const char* a : {"_x", "_y", "_z"}) names.push_back("fit_" + k.name + a);
+  Eigen::MatrixXd d(n, static_cast<Eigen::Index>(names.size()));
+  auto ws = m.createWorkspace();
+  for (int r = 0; r < n; ++r) {
+    ws->setQ(ik.q.row(r).transpose());
+    Eigen::Index c = 0;
+    d(r, c++) = recording.time(r);
+    for (size_t s = 0; s < m.segments().size(); ++s) {
+      d.row(r).segment<3>(c) = ws->segmentOrigin(static_cast<int>(s)).transpose();
+      c += 3;
+    }
+    for (size_t p = 0; p < m.points().size(); ++p) {
+      d.row(r).segment<3>(c) = ws->pointPosition(static_cast<int>(p)).transpose();
+      c += 3;
+    }
+    for (const auto& k : mk) {
+      const int col = idx[static_cast<size_t>(markers.index(k.name))];
+      d.row(r).segment<3>(c) = recording.xyz.row(r).segment(3 * col, 3);
+      c += 3;
+    }
+    for (const auto& k : mk) {
+      d.row(r).segment<3>(c) = ws->stationPosition(k.segment, k.local).transpose();
+      c += 3;
+    }
+  }
+  Table t(names, d);
+  t.comments = {
+      "stick figure of " + m.name() + " fitted to " + recording.source +
+      ": segment origins (joint centres), named points, recorded (rec_) and fitted (fit_) "
+      "markers in the world frame, m"};
+  return t;
+}
+
 nlohmann::json ReferenceResult::summary() const {
   nlohmann::json j;
   j["recording"] = recording.source;
@@ -787,8 +844,12 @@ std::vector<fs::path> writeReference(const ReferenceResult& r, const fs::path& o
   r.residuals().writeCsv(res);
   files.push_back(res);
   nlohmann::json j = r.summary();
+  const fs::path ov = stem.string() + "_overlay.csv";
+  r.overlay().writeCsv(ov);
+  files.push_back(ov);
   nlohmann::json outputs = {{"coordinates", out.filename().string()},
-                            {"residuals", res.filename().string()}};
+                            {"residuals", res.filename().string()},
+                            {"overlay", ov.filename().string()}};
   const Table grf = r.groundReactions();
   if (grf.cols() > 1) {
     const fs::path g = stem.string() + "_grf.csv";
@@ -864,7 +925,7 @@ std::vector<fs::path> writeReference(const ReferenceResult& r, const fs::path& o
     const fs::path sf = stem.string() + "_subject.toml";
     const Subject& s = r.model->subject();
     std::ofstream m(sf);
-    m << "# Calibrated from the static trial by longjump ik (" << r.recording.source << ")\n";
+    m << "# Calibrated from the static trial " << r.calibration->source << " by longjump ik\n";
     for (const auto& n : r.calibration->notes) m << "# " << n << "\n";
     m << "description = \"" << s.description << " (static calibration)\"\n";
     m << "sex = \"" << toString(s.sex) << "\"\nage_years = " << formatNumber(s.age_years) << "\n";

@@ -65,6 +65,7 @@ Recording transformed(const Recording& rec, const LabToWorld& T);
 
 /// Subject geometry measured on a static trial (world frame), with how it was obtained.
 struct StaticCalibration {
+  std::string source;  ///< the static trial
   double height_m = 0;
   std::map<std::string, double>
       segment_lengths_m;  ///< keys of a subject file's [segment_lengths_m]
@@ -120,14 +121,18 @@ struct ReferenceResult {
   Table coordinates() const;      ///< time + one column per DOF (rad, m)
   Table residuals() const;        ///< time, rms_m, max_m, markers_used, per-marker residual
   Table groundReactions() const;  ///< time + per plate force/cop/free moment (world)
+  /// time; segment origins (seg_<segment>_x ...) and named points (pt_<point>_x ...); the
+  /// recorded (rec_<marker>_x ...) and fitted (fit_<marker>_x ...) markers, world frame.
+  Table overlay() const;
   nlohmann::json summary() const;
 };
 
 ReferenceResult buildReference(const ReferenceOptions& options);
 
 /// Writes `out` (coordinates CSV), and beside it <stem>.json, <stem>_residuals.csv,
-/// <stem>_grf.csv (if plates), <stem>_markers.toml (the placed marker set) and, with a
-/// static trial, <stem>_subject.toml (the calibrated subject). Returns the files written.
+/// <stem>_overlay.csv (stick figure and markers), <stem>_grf.csv and
+/// <stem>_contact<k>_grf.csv (if plates), <stem>_markers.toml (the marker set as used) and,
+/// with a static trial, <stem>_subject.toml (the calibrated subject). Returns the files.
 std::vector<std::filesystem::path> writeReference(const ReferenceResult& r,
                                                   const std::filesystem::path& out);
 
