@@ -11,4 +11,5 @@ longjump_add_layer(ocp SOURCES
   detail/hessian.cpp
   solver.cpp
   examples.cpp
+  benchmark.cpp
   DEPS longjump_common)

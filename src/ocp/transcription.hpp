@@ -28,7 +28,7 @@ enum class SensitivityRhs { Engine, CvodesDifferenceQuotient };
 
 struct EvaluationOptions {
   int threads = 1;
-  SensitivityMethod sensitivityMethod = SensitivityMethod::Simultaneous;
+  SensitivityMethod sensitivityMethod = SensitivityMethod::Staggered;
   SensitivityRhs sensitivityRhs = SensitivityRhs::Engine;
 };
 

@@ -102,6 +102,8 @@ IntervalIntegrator::IntervalIntegrator(const IntervalSetup& setup, SUNContext ct
 
   y_ = N_VNew_Serial(nx, ctx);
   N_VConst(0.0, y_);
+  // Fused vector operations: CVODES then updates the many sensitivity vectors in one pass.
+  N_VEnableFusedOps_Serial(y_, SUNTRUE);
   mem_ = CVodeCreate(o.method == IntegratorMethod::Bdf ? CV_BDF : CV_ADAMS, ctx);
   LONGJUMP_ASSERT(mem_ != nullptr, "CVodeCreate failed");
   auto check = [&](int flag, const char* what) {
