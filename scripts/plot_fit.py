@@ -19,11 +19,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 
-def read_csv(path):
-    """A CSV of longjump's Table: '#' comment lines, one header line, numbers."""
-    with open(path) as f:
-        lines = [line for line in f if not line.startswith("#") and line.strip()]
-    return np.genfromtxt(lines, delimiter=",", names=True)
+from longjump_table import read_csv  # noqa: E402
 
 DEG = 180.0 / math.pi
 

@@ -15,26 +15,12 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from longjump_table import read_table  # noqa: E402
 
 
 def read(path):
-    comments, header, rows = [], None, []
-    with open(path) as f:
-        for line in f:
-            line = line.strip()
-            if not line:
-                continue
-            if header is None and line.startswith("#"):
-                comments.append(line[1:].strip())
-                continue
-            if header is None:
-                header = line.split(",")
-                continue
-            rows.append([float(v) for v in line.split(",")])
-    if header is None or not rows:
-        sys.exit(f"{path}: no data")
-    data = np.array(rows)
-    return comments, {name: data[:, i] for i, name in enumerate(header)}
+    comments, data = read_table(path)
+    return comments, {name: data[name] for name in data.dtype.names}
 
 
 def tree(comments, key):
