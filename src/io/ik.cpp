@@ -126,21 +126,41 @@ IkFrameResult InverseKinematics::solveFrame(const Eigen::MatrixXd& targets,
       res.converged = true;
       break;
     }
-    const int na = static_cast<int>(act.size());
-    Eigen::MatrixXd Hf(na, na);
-    Eigen::VectorXd gf(na);
-    for (int a = 0; a < na; ++a) {
-      gf(a) = g(act[static_cast<size_t>(a)]);
-      for (int b = 0; b < na; ++b)
-        Hf(a, b) = H(act[static_cast<size_t>(a)], act[static_cast<size_t>(b)]);
-    }
+    // Solve on the free set; a coordinate on a bound whose step would leave the box (the
+    // coupled Gauss-Newton direction can point outward even where the gradient does not) is
+    // held on its bound and the step solved again.
+    auto atLower = [&](int j) {
+      return q(j) <= lower_(j) + 1e-12 * std::max(1.0, upper_(j) - lower_(j));
+    };
+    auto atUpper = [&](int j) {
+      return q(j) >= upper_(j) - 1e-12 * std::max(1.0, upper_(j) - lower_(j));
+    };
     bool accepted = false;
     while (lambda < 1e12) {
-      Eigen::MatrixXd A = Hf;
-      for (int a = 0; a < na; ++a) A(a, a) += lambda * (Hf(a, a) + 1e-12);
-      const Eigen::VectorXd d = A.ldlt().solve(-gf);
+      std::vector<int> free2 = act;
+      Eigen::VectorXd d;
+      for (int pass = 0; pass <= nq; ++pass) {
+        const int na = static_cast<int>(free2.size());
+        Eigen::MatrixXd A(na, na);
+        Eigen::VectorXd gf(na);
+        for (int a = 0; a < na; ++a) {
+          gf(a) = g(free2[static_cast<size_t>(a)]);
+          for (int b = 0; b < na; ++b)
+            A(a, b) = H(free2[static_cast<size_t>(a)], free2[static_cast<size_t>(b)]);
+          A(a, a) += lambda * (A(a, a) + 1e-12);
+        }
+        d = A.ldlt().solve(-gf);
+        std::vector<int> keep;
+        for (int a = 0; a < na; ++a) {
+          const int j = free2[static_cast<size_t>(a)];
+          if ((atLower(j) && d(a) < 0) || (atUpper(j) && d(a) > 0)) continue;
+          keep.push_back(j);
+        }
+        if (keep.size() == free2.size() || keep.empty()) break;
+        free2 = keep;
+      }
       Eigen::VectorXd trial = q;
-      for (int a = 0; a < na; ++a) trial(act[static_cast<size_t>(a)]) += d(a);
+      for (size_t a = 0; a < free2.size(); ++a) trial(free2[a]) += d(static_cast<Eigen::Index>(a));
       trial = trial.cwiseMax(lower_).cwiseMin(upper_);
       const double ct = cost(targets, present, trial, qPrior);
       if (ct < c) {
@@ -150,7 +170,8 @@ IkFrameResult InverseKinematics::solveFrame(const Eigen::MatrixXd& targets,
         c = ct;
         lambda = std::max(lambda / 3.0, 1e-15);
         accepted = true;
-        if (step < options_.step_tolerance || decrease <= 1e-12 * c) res.converged = true;
+        if (step < options_.step_tolerance || decrease <= options_.relative_decrease_tolerance * c)
+          res.converged = true;
         break;
       }
       lambda *= 4.0;
@@ -284,7 +305,7 @@ IkFrameResult InverseKinematics::solveFrameRobust(const Eigen::MatrixXd& targets
     if (worst < 0 || f.markers_used <= 4) break;
     targets.col(worst).setConstant(kNaN);
     dropped.push_back(static_cast<int>(worst));
-    f = solveFrame(targets, f.q);
+    f = solveFrame(targets, q0);  // from the warm start, not the polluted fit
   }
   f.outliers = dropped;
   return f;

@@ -32,10 +32,13 @@ struct IkOptions {
   int max_iterations = 200;
   double step_tolerance = 1e-12;      ///< stop when the largest step component is below this
   double gradient_tolerance = 1e-14;  ///< ... or the projected gradient's largest component
+  /// ... or an accepted step lowers the cost by less than this fraction (large-residual
+  /// fits converge only linearly near their optimum).
+  double relative_decrease_tolerance = 1e-9;
   double initial_damping = 1e-4;      ///< Levenberg-Marquardt lambda, relative to diag(J'J)
   /// Tikhonov pull toward the warm start (m^2 per rad^2): keeps coordinates that no present
   /// marker observes where they were. Small enough not to bias observed coordinates.
-  double regularization = 1e-10;
+  double regularization = 1e-8;
   /// A marker farther than this from its model position after the fit is taken for a
   /// mislabelled or ghost marker: dropped and the frame refitted (largest first, at most 3
   /// per frame; 0 = never).

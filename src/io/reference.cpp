@@ -118,6 +118,37 @@ Recording loadRecording(const fs::path& file, const RecordingOptions& options) {
     throw InputError(rec.source, "", "expected a .c3d or .trc recording, got '" + ext + "'");
   }
   if (rec.numFrames() == 0) throw InputError(rec.source, "", "the recording holds no frames");
+  if (options.max_marker_speed_m_s > 0) {
+    // Ghosts and label swaps: a sample farther from the marker's last accepted sample than
+    // the speed limit allows (plus 2 cm) is a gap; after 5 such samples in a row the track
+    // is taken as it is (the earlier sample was the odd one).
+    int removed = 0;
+    for (size_t m = 0; m < rec.labels.size(); ++m) {
+      const Eigen::Index c = static_cast<Eigen::Index>(3 * m);
+      Eigen::Index good = -1;
+      int rejected = 0;
+      for (Eigen::Index r = 0; r < rec.xyz.rows(); ++r) {
+        const Eigen::Vector3d p = rec.xyz.row(r).segment(c, 3).transpose();
+        if (!p.allFinite()) continue;
+        if (good >= 0) {
+          const double d = (p - rec.xyz.row(good).segment(c, 3).transpose()).norm();
+          if (d > options.max_marker_speed_m_s * (rec.time(r) - rec.time(good)) + 0.02 &&
+              rejected < 5) {
+            rec.xyz.row(r).segment(c, 3).setConstant(kNaN);
+            ++rejected;
+            ++removed;
+            continue;
+          }
+        }
+        good = r;
+        rejected = 0;
+      }
+    }
+    if (removed > 0)
+      rec.warnings.push_back(std::to_string(removed) + " marker samples moved faster than " +
+                             fmt(options.max_marker_speed_m_s, 0) +
+                             " m/s from the marker's previous sample: removed as ghosts");
+  }
   if (options.marker_lowpass_hz > 0)
     rec.xyz = lowpassButterworthRuns(rec.xyz, rec.rate_hz, options.marker_lowpass_hz,
                                      options.lowpass_order);
@@ -593,6 +624,9 @@ ReferenceResult buildReference(const ReferenceOptions& opt) {
     frames.middleCols(3 * static_cast<Eigen::Index>(k), 3) = world.xyz.middleCols(3 * cols[k], 3);
   IkOptions io;
   io.sagittal_only = opt.variant == Variant::TwoDPlus;
+  // The sagittal projection leaves the shoulders' long-axis rotations barely observed: a
+  // firmer pull toward the previous frame keeps them from creeping (1 mm at 1 rad).
+  if (io.sagittal_only) io.regularization = 1e-6;
   InverseKinematics ik(model, mk, io);
   if (res.static_q.size() == model.nq()) ik.setExtraStarts({res.static_q});
   res.ik = ik.solve(frames, Eigen::VectorXd());

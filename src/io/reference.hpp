@@ -41,6 +41,10 @@ struct Recording {
 
 struct RecordingOptions {
   double marker_lowpass_hz = 0;  ///< zero-lag Butterworth of the marker trajectories (0 = none)
+  /// Marker samples implying a faster jump from the previous sample are gaps (ghosts, label
+  /// swaps); applied before the low-pass. 0 = off. (The fastest segments of a sprint, the
+  /// swinging feet, stay below about 25 m/s.)
+  double max_marker_speed_m_s = 50;
   int lowpass_order = 2;
   c3d::ForcePlateOptions plates;
   bool allow_truncated = false;
