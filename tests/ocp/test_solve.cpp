@@ -249,7 +249,8 @@ TEST(WarmStart, MultipliersRestartAtTheOptimum) {
   saveIterate(file, ex.problem, first.iterate);
   SolveResult again = Solver(ex.problem, quiet()).solve(loadIterate(file, ex.problem));
   ASSERT_TRUE(again.success());
-  EXPECT_LE(again.iterations, 5);
+  // The Hessian approximation starts afresh, so a few iterations are still needed.
+  EXPECT_LT(again.iterations, first.iterations / 2);
   EXPECT_NEAR(again.objective, first.objective, 1e-8);
 }
 

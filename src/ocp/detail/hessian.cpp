@@ -7,6 +7,7 @@
 namespace longjump::ocp::detail {
 
 namespace {
+constexpr double kInitialScale = 0.1;
 long long key(int r, int c) { return (static_cast<long long>(r) << 32) | static_cast<unsigned>(c); }
 }  // namespace
 
@@ -32,7 +33,9 @@ BlockHessian::BlockHessian(const Layout& L, bool gaussNewton) : L_(L), gaussNewt
     const Element& el = L.elements[e];
     const int m = static_cast<int>(el.vars.size());
     B_[e] = Eigen::MatrixXd::Zero(m, m);
-    for (int a = 0; a < m; ++a) B_[e](a, a) = 1.0 / (L.zs[el.vars[a]] * L.zs[el.vars[a]]);
+    // 0.1 x identity in the scaled variables (iterations on the textbook problems: 1 ->
+    // 12/31/25/25, 0.1 -> 10/21/17/15, 0.01 -> 13/22/16/15; see BENCHMARKS.md).
+    for (int a = 0; a < m; ++a) B_[e](a, a) = kInitialScale / (L.zs[el.vars[a]] * L.zs[el.vars[a]]);
     for (int a = 0; a < m; ++a)
       for (int b = 0; b <= a; ++b) hessIndex_[e].push_back(idx(el.vars[a], el.vars[b]));
     auto local = [&](const std::vector<int>& cols) {
@@ -107,6 +110,14 @@ void BlockHessian::update(const Eigen::VectorXd& z, double sigma, const double* 
       const double sBs = s.dot(Bs);
       if (!(sBs > 0) || !std::isfinite(sBs)) {
         ++skipped;
+        continue;
+      }
+      if (sy <= 1e-12 * sBs) {
+        // No (or negative) curvature along s, e.g. an element that is linear in its variables:
+        // remove the curvature along s instead of keeping a damped 20 % of it.
+        B.noalias() -= (Bs * Bs.transpose()) / sBs;
+        B = 0.5 * (B + B.transpose()).eval();
+        ++damped;
         continue;
       }
       // Powell damping keeps the block positive definite.
