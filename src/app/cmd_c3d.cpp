@@ -161,7 +161,7 @@ std::string shellQuote(const std::string& s) {
 
 void addIkCommand(CLI::App& app, const GlobalOptions& global) {
   struct Options {
-    std::string recording, subject, variant = "3d", markers, static_trial, output, time;
+    std::string recording, subject, variant = "3d", markers, static_trial, output, time, labels;
     std::string up, forward;
     double marker_lowpass_hz = 0, grf_lowpass_hz = 0;
     bool json = false, no_figure = false, allow_truncated = false;
@@ -180,6 +180,9 @@ void addIkCommand(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--static", opt->static_trial,
                   "static trial (.c3d/.trc) to calibrate height, segment lengths and marker "
                   "positions from");
+  cmd->add_option("--labels", opt->labels,
+                  "label map for this recording: CSV lines \"label,marker\" (fixes swapped or "
+                  "renamed markers; the static trial keeps the set's labels)");
   cmd->add_option("-o,--output", opt->output, "the reference motion CSV to write")->required();
   cmd->add_option("--time", opt->time, "fit only frames in FIRST:LAST seconds (recording clock)");
   cmd->add_option("--marker-lowpass", opt->marker_lowpass_hz,
@@ -205,6 +208,7 @@ void addIkCommand(CLI::App& app, const GlobalOptions& global) {
     ro.root = global.root;
     if (!opt->markers.empty()) ro.marker_set = resolveMarkerSetFile(opt->markers, global.root);
     ro.static_trial = opt->static_trial;
+    ro.label_map = opt->labels;
     ro.up = opt->up;
     ro.forward = opt->forward;
     ro.recording_options.marker_lowpass_hz = opt->marker_lowpass_hz;

@@ -9,6 +9,7 @@
 
 #include "common/error.hpp"
 #include "common/signal.hpp"
+#include "common/toml_reader.hpp"
 #include "io/opensim.hpp"
 #include "model/workspace.hpp"
 
@@ -500,6 +501,41 @@ MarkerSet placeMarkers(const Model& model, const MarkerSet& setIn, const Recordi
 
 // ---------------------------------------------------------------------------------------
 
+MarkerSet withLabelMap(const MarkerSet& setIn, const fs::path& file) {
+  MarkerSet set = setIn;
+  std::ifstream in(file);
+  if (!in) throw InputError(file.string(), "", "cannot open the label map");
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    const auto comma = line.find(',');
+    auto trim = [](std::string s) {
+      while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.erase(s.begin());
+      while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.pop_back();
+      return s;
+    };
+    if (comma == std::string::npos)
+      throw InputError(file.string(), "line " + std::to_string(n),
+                       "expected \"label,marker\", got '" + line + "'");
+    const std::string label = trim(line.substr(0, comma)), marker = trim(line.substr(comma + 1));
+    if (label == "label" && marker == "marker") continue;  // a header line
+    const int i = set.index(marker);
+    if (i < 0) {
+      std::vector<std::string> names;
+      for (const auto& m : set.markers) names.push_back(m.name);
+      const std::string hint = closestMatch(marker, names);
+      throw InputError(file.string(), "line " + std::to_string(n),
+                       "marker '" + marker + "' is not in set " + set.name +
+                           (hint.empty() ? "" : " (did you mean \"" + hint + "\"?)"));
+    }
+    set.markers[static_cast<size_t>(i)].labels = {label};
+  }
+  return set;
+}
+
 ReferenceResult buildReference(const ReferenceOptions& opt) {
   ReferenceResult res;
   Subject subject = loadSubject(opt.subject_file);
@@ -508,6 +544,17 @@ ReferenceResult buildReference(const ReferenceOptions& opt) {
       opt.marker_set.empty() ? detectMarkerSetFile(rec.labels, opt.root) : opt.marker_set;
   MarkerSet set = loadMarkerSet(setFile);
   res.warnings = rec.warnings;
+  // The static trial keeps the set's own labels; the map fixes the recording's.
+  const MarkerSet staticSet = set;
+  if (!opt.label_map.empty()) {
+    set = withLabelMap(set, opt.label_map);
+    for (size_t i = 0; i < set.markers.size(); ++i)
+      if (set.markers[i].labels != staticSet.markers[i].labels &&
+          std::find(rec.labels.begin(), rec.labels.end(), set.markers[i].labels.front()) ==
+              rec.labels.end())
+        throw InputError(opt.label_map.string(), set.markers[i].name,
+                         "label '" + set.markers[i].labels.front() + "' is not in " + rec.source);
+  }
 
   res.lab_to_world = estimateLabToWorld(rec, set, opt.up, opt.forward);
   Recording world = transformed(rec, res.lab_to_world);
@@ -516,12 +563,15 @@ ReferenceResult buildReference(const ReferenceOptions& opt) {
     RecordingOptions so = opt.recording_options;
     so.marker_lowpass_hz = 0;
     const Recording st = loadRecording(opt.static_trial, so);
-    const Recording stW = transformed(st, estimateLabToWorld(st, set, opt.up, ""));
-    res.calibration = calibrateStatic(stW, set, subject);
+    const Recording stW = transformed(st, estimateLabToWorld(st, staticSet, opt.up, ""));
+    res.calibration = calibrateStatic(stW, staticSet, subject);
     subject = calibratedSubject(subject, *res.calibration);
     res.model = Model::build(subject, opt.variant);
-    set = placeMarkers(*res.model, set.scaledTo(subject.height_m), stW, *res.calibration,
-                       &res.static_fit_rms_m, &res.static_q);
+    const MarkerSet placed = placeMarkers(*res.model, staticSet.scaledTo(subject.height_m), stW,
+                                          *res.calibration, &res.static_fit_rms_m, &res.static_q);
+    for (size_t i = 0; i < set.markers.size(); ++i)
+      set.markers[i].position_m = placed.markers[i].position_m;
+    set.reference_height_m = placed.reference_height_m;
   } else {
     res.model = Model::build(subject, opt.variant);
     set = set.scaledTo(subject.height_m);

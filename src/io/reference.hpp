@@ -100,6 +100,9 @@ struct ReferenceOptions {
   Variant variant = Variant::ThreeD;
   std::filesystem::path marker_set;  ///< empty = detect from the recording's labels
   std::filesystem::path static_trial;
+  /// Per-recording label mapping, CSV lines "label,marker": the marker of the set is found
+  /// under this label in the recordings (fixes a swap or a renamed marker); empty = none.
+  std::filesystem::path label_map;
   std::filesystem::path root;  ///< project root (data/markersets)
   RecordingOptions recording_options;
   std::string up, forward;                     ///< lab-axis overrides
@@ -132,6 +135,10 @@ struct ReferenceResult {
 };
 
 ReferenceResult buildReference(const ReferenceOptions& options);
+
+/// Applies a label map file (see ReferenceOptions::label_map) to a marker set. Throws
+/// InputError for a malformed line or a marker the set does not define.
+MarkerSet withLabelMap(const MarkerSet& set, const std::filesystem::path& file);
 
 /// Writes `out` (coordinates CSV), and beside it <stem>.json, <stem>_residuals.csv,
 /// <stem>_overlay.csv (stick figure and markers), <stem>_grf.csv and

@@ -427,3 +427,44 @@ TEST(ReferenceCli, IkAndC3dCommands) {
   EXPECT_EQ(status, 2) << out;
   EXPECT_NE(out.find("512-byte"), std::string::npos) << out;
 }
+
+TEST(ReferenceTreadmill, FukuchiRunWithItsStaticTrialAndASwappedPair) {
+  const fs::path run = shared() / "motion/fukuchi-rbds001/RBDS001runT35.c3d";
+  const fs::path st = shared() / "motion/fukuchi-rbds001/RBDS001static.c3d";
+  if (!fs::exists(run) || !fs::exists(st)) GTEST_SKIP() << "shared recordings absent";
+  // RBDSinfo.txt: RBDS001, male, 22 y, 1.81 m, 62 kg.
+  const fs::path subject = scratch("rbds001.toml");
+  std::ofstream(subject) << "description = \"RBDS001\"\nsex = \"male\"\nage_years = 22\n"
+                            "height_m = 1.81\nmass_kg = 62\n";
+  ReferenceOptions o = optionsFor(run);
+  o.subject_file = subject;
+  o.static_trial = st;
+  o.first_time_s = 10;
+  o.last_time_s = 11;
+  const ReferenceResult plain = buildReference(o);
+  EXPECT_EQ(plain.markers.name, "fukuchi2017");
+  // The static calibration's height against the measured stature (1.81 m).
+  EXPECT_NEAR(plain.calibration->height_m, 1.81, 0.04);
+  // In the running trial R.MT1 and R.MT5 are swapped (R.MT5 lies medial of R.MT1
+  // throughout): their RMS flags it ...
+  auto at = [&](const ReferenceResult& r, const char* name) {
+    const auto& n = r.ik_marker_names;
+    return r.ik.markerRms()(std::find(n.begin(), n.end(), name) - n.begin());
+  };
+  EXPECT_GT(at(plain, "R.MT1"), 0.05);
+  EXPECT_GT(at(plain, "R.MT5"), 0.05);
+  // ... and a label map fixes it for this recording (the static trial is labelled right).
+  const fs::path map = scratch("rbds_swap.csv");
+  std::ofstream(map) << "label,marker\nR.MT5,R.MT1\nR.MT1,R.MT5\n";
+  o.label_map = map;
+  const ReferenceResult fixed = buildReference(o);
+  EXPECT_LT(at(fixed, "R.MT1"), 0.02);
+  EXPECT_LT(fixed.summary()["marker_rms_m"]["mean"].get<double>(), 0.012);
+  // Treadmill: the runner stays in place; contacts alternate right and left.
+  ASSERT_GE(fixed.contacts.size(), 2u);
+  EXPECT_NE(fixed.contact_feet[0], fixed.contact_feet[1]);
+  // A label map naming a marker the set lacks.
+  std::ofstream(map) << "R.MT5,R.MT9\n";
+  EXPECT_NE(errorOf([&] { buildReference(o); }).find("marker 'R.MT9' is not in set fukuchi2017"),
+            std::string::npos);
+}
