@@ -162,6 +162,7 @@ std::string shellQuote(const std::string& s) {
 void addIkCommand(CLI::App& app, const GlobalOptions& global) {
   struct Options {
     std::string recording, subject, variant = "3d", markers, static_trial, output, time, labels;
+    std::string static_time;
     std::string up, forward;
     double marker_lowpass_hz = 0, grf_lowpass_hz = 0;
     bool json = false, no_figure = false, allow_truncated = false;
@@ -180,6 +181,9 @@ void addIkCommand(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--static", opt->static_trial,
                   "static trial (.c3d/.trc) to calibrate height, segment lengths and marker "
                   "positions from");
+  cmd->add_option("--static-time", opt->static_time,
+                  "average the static trial over FIRST:LAST seconds only (e.g. the upright "
+                  "start of a dynamic trial used as its own static trial)");
   cmd->add_option("--labels", opt->labels,
                   "label map for this recording: CSV lines \"label,marker\" (fixes swapped or "
                   "renamed markers; the static trial keeps the set's labels)");
@@ -214,18 +218,20 @@ void addIkCommand(CLI::App& app, const GlobalOptions& global) {
     ro.recording_options.marker_lowpass_hz = opt->marker_lowpass_hz;
     ro.recording_options.plates.lowpass_cutoff_hz = opt->grf_lowpass_hz;
     ro.recording_options.allow_truncated = opt->allow_truncated;
-    if (!opt->time.empty()) {
-      const auto colon = opt->time.find(':');
-      auto a = parseNumber(opt->time.substr(0, colon));
+    auto window = [](const std::string& text, const char* option, double& first, double& last) {
+      if (text.empty()) return;
+      const auto colon = text.find(':');
+      auto a = parseNumber(text.substr(0, colon));
       std::optional<double> b;
-      if (colon != std::string::npos) b = parseNumber(opt->time.substr(colon + 1));
+      if (colon != std::string::npos) b = parseNumber(text.substr(colon + 1));
       if (!a || !b || !(*b > *a))
-        throw InputError(
-            "", "--time",
-            "expected FIRST:LAST in seconds with LAST > FIRST, got '" + opt->time + "'");
-      ro.first_time_s = *a;
-      ro.last_time_s = *b;
-    }
+        throw InputError("", option,
+                         "expected FIRST:LAST in seconds with LAST > FIRST, got '" + text + "'");
+      first = *a;
+      last = *b;
+    };
+    window(opt->time, "--time", ro.first_time_s, ro.last_time_s);
+    window(opt->static_time, "--static-time", ro.static_first_s, ro.static_last_s);
     const ReferenceResult r = buildReference(ro);
     const fs::path out(opt->output);
     auto files = writeReference(r, out);

@@ -35,7 +35,7 @@ struct IkOptions {
   /// ... or an accepted step lowers the cost by less than this fraction (large-residual
   /// fits converge only linearly near their optimum).
   double relative_decrease_tolerance = 1e-9;
-  double initial_damping = 1e-4;      ///< Levenberg-Marquardt lambda, relative to diag(J'J)
+  double initial_damping = 1e-4;  ///< Levenberg-Marquardt lambda, relative to diag(J'J)
   /// Tikhonov pull toward the warm start (m^2 per rad^2): keeps coordinates that no present
   /// marker observes where they were. Small enough not to bias observed coordinates.
   double regularization = 1e-8;

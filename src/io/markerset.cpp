@@ -24,7 +24,7 @@ const std::vector<std::string> kRoles = {
     "knee_lateral_r", "knee_medial_r",   "knee_lateral_l", "knee_medial_l", "ankle_lateral_r",
     "ankle_medial_r", "ankle_lateral_l", "ankle_medial_l", "heel_r",        "heel_l",
     "toe_r",          "toe_l",           "shoulder_r",     "shoulder_l",    "elbow_r",
-    "elbow_l",        "wrist_r",         "wrist_l"};
+    "elbow_l",        "wrist_r",         "wrist_l",        "head_top"};
 
 }  // namespace
 

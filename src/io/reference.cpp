@@ -399,10 +399,17 @@ StaticCalibration calibrateStatic(const Recording& st, const MarkerSet& set,
         0.5 * (cal.joint_centres["shoulder_r"].z() + cal.joint_centres["shoulder_l"].z()) - floor;
     const double acromion = 0.5 * (at("shoulder_r").z() + at("shoulder_l").z()) - floor - 0.010;
     cal.height_m = acromion / 0.818;
-    cal.notes.push_back(
-        "height " + fmt(cal.height_m, 3) + " m from the acromion height " + fmt(acromion, 3) +
-        " m over 0.818 (Winter 2009, Fig. 4.1); the hip would give " + fmt(hipEstimate, 3) +
-        " m, the model's own shoulder proportion " + fmt(shZ / (sh0 / H0), 3) + " m");
+    if (has("head_top")) {
+      // A marker on the vertex: the stature itself (less a 10 mm marker radius).
+      cal.height_m = at("head_top").z() - floor - 0.010;
+      cal.notes.push_back("height " + fmt(cal.height_m, 3) +
+                          " m from the head-top marker (the acromion would give " +
+                          fmt(acromion / 0.818, 3) + " m)");
+    } else
+      cal.notes.push_back(
+          "height " + fmt(cal.height_m, 3) + " m from the acromion height " + fmt(acromion, 3) +
+          " m over 0.818 (Winter 2009, Fig. 4.1); the hip would give " + fmt(hipEstimate, 3) +
+          " m, the model's own shoulder proportion " + fmt(shZ / (sh0 / H0), 3) + " m");
     L["shoulder_spacing"] =
         (cal.joint_centres["shoulder_r"] - cal.joint_centres["shoulder_l"]).norm();
     if (cal.joint_centres.count("elbow_r") && cal.joint_centres.count("elbow_l"))
@@ -562,7 +569,18 @@ ReferenceResult buildReference(const ReferenceOptions& opt) {
   if (!opt.static_trial.empty()) {
     RecordingOptions so = opt.recording_options;
     so.marker_lowpass_hz = 0;
-    const Recording st = loadRecording(opt.static_trial, so);
+    Recording st = loadRecording(opt.static_trial, so);
+    if (opt.static_first_s >= 0 || opt.static_last_s >= 0) {
+      int a = 0, b = st.numFrames();
+      if (opt.static_first_s >= 0)
+        while (a < b && st.time(a) < opt.static_first_s - 1e-9) ++a;
+      if (opt.static_last_s >= 0)
+        while (b > a && st.time(b - 1) > opt.static_last_s + 1e-9) --b;
+      if (b <= a)
+        throw InputError(st.source, "--static-time", "no frame of the static trial in the window");
+      st.xyz = st.xyz.middleRows(a, b - a).eval();
+      st.time = st.time.segment(a, b - a).eval();
+    }
     const Recording stW = transformed(st, estimateLabToWorld(st, staticSet, opt.up, ""));
     res.calibration = calibrateStatic(stW, staticSet, subject);
     subject = calibratedSubject(subject, *res.calibration);

@@ -105,8 +105,9 @@ struct ReferenceOptions {
   std::filesystem::path label_map;
   std::filesystem::path root;  ///< project root (data/markersets)
   RecordingOptions recording_options;
-  std::string up, forward;                     ///< lab-axis overrides
-  double first_time_s = -1, last_time_s = -1;  ///< frames to fit (-1 = all)
+  std::string up, forward;                         ///< lab-axis overrides
+  double first_time_s = -1, last_time_s = -1;      ///< frames to fit (-1 = all)
+  double static_first_s = -1, static_last_s = -1;  ///< frames of the static trial to average
   double contact_threshold_N = 50;
 };
 

@@ -468,3 +468,30 @@ TEST(ReferenceTreadmill, FukuchiRunWithItsStaticTrialAndASwappedPair) {
   EXPECT_NE(errorOf([&] { buildReference(o); }).find("marker 'R.MT9' is not in set fukuchi2017"),
             std::string::npos);
 }
+
+TEST(ReferenceJump, CountermovementJumpWithItsUprightStartAsStaticTrial) {
+  const fs::path jump = shared() / "c3d/c3d.org/sample_00/Sample_Jump2.c3d";
+  if (!fs::exists(jump)) GTEST_SKIP() << "shared recordings absent";
+  const fs::path subject = scratch("jumper.toml");
+  std::ofstream(subject) << "description = \"jumper\"\nsex = \"male\"\nage_years = 25\n"
+                            "height_m = 1.80\nmass_kg = 75\n";
+  ReferenceOptions o = optionsFor(jump);
+  o.subject_file = subject;
+  o.static_trial = jump;  // the first frames are upright
+  o.static_first_s = 0;
+  o.static_last_s = 0.02;
+  const ReferenceResult r = buildReference(o);
+  EXPECT_EQ(r.markers.name, "helenhayes_jump");
+  EXPECT_LT(r.summary()["marker_rms_m"]["mean"].get<double>(), 0.02);
+  // Flight between take-off and landing (SOURCES.md: 0.473 s): the pelvis rises and falls,
+  // both feet are off the plates, and the reference covers it.
+  const Eigen::VectorXd z = r.ik.q.col(r.model->dofIndex("pelvis_tz"));
+  Eigen::Index top;
+  z.maxCoeff(&top);
+  EXPECT_GT(r.recording.time(top), 0.69);
+  EXPECT_LT(r.recording.time(top), 1.18);
+  EXPECT_GT(z(top) - z(0), 0.15);
+  ASSERT_EQ(r.contacts.size(), 4u);  // both feet before take-off and after landing
+  EXPECT_NEAR(r.contacts[2].start_s - std::max(r.contacts[0].end_s, r.contacts[1].end_s), 0.473,
+              0.01);
+}
