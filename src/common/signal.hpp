@@ -37,7 +37,8 @@ std::vector<Biquad> butterworthLowpassSections(double sampleRateHz, double cutof
 /// reflection about the first/last sample (value and slope continue; max(3 (n + 1),
 /// fs / fc) samples), each pass starts from the filter's steady state, and the straight
 /// line through the end samples is taken out before and added back after filtering, so a
-/// constant or a straight line passes exactly unchanged. Throws InputError on a non-finite sample (naming its index) or bad settings.
+/// constant or a straight line passes exactly unchanged. Throws InputError on a non-finite sample
+/// (naming its index) or bad settings.
 std::vector<double> lowpassButterworth(const std::vector<double>& x, double sampleRateHz,
                                        double cutoffHz, int order = 4);
 /// Column-wise: each column is one signal.
