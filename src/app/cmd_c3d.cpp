@@ -187,7 +187,8 @@ void addIkCommand(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--labels", opt->labels,
                   "label map for this recording: CSV lines \"label,marker\" (fixes swapped or "
                   "renamed markers; the static trial keeps the set's labels)");
-  cmd->add_option("-o,--output", opt->output, "the reference motion CSV to write")->required();
+  cmd->add_option("-o,--output", opt->output, "the reference motion CSV to write")
+      ->default_val("reference.csv");
   cmd->add_option("--time", opt->time, "fit only frames in FIRST:LAST seconds (recording clock)");
   cmd->add_option("--marker-lowpass", opt->marker_lowpass_hz,
                   "zero-lag Butterworth low-pass of the marker trajectories, Hz (0 = none)")
