@@ -380,8 +380,7 @@ StaticCalibration calibrateStatic(const Recording& st, const MarkerSet& set,
   // Height from landmark heights over Winter's (2009, Biomechanics and Motor Control of
   // Human Movement, Fig. 4.1) proportions of stature: the acromion at 0.818 H (the acromion
   // markers less a 10 mm marker radius), else the hip (greater trochanter, taken at the hip
-  // joint centre) at 0.530 H. The model's de Leva stack (shoulders at the suprasternale)
-  // would give a lower height; the head-neck segment then fills up to the measured stature.
+  // joint centre) at 0.530 H. The head-neck segment then fills up to the measured stature.
   const Model ref = Model::build(
       [&] {
         Subject s = subject;
@@ -416,15 +415,14 @@ StaticCalibration calibrateStatic(const Recording& st, const MarkerSet& set,
       L["upper_arm"] = dist("shoulder", "elbow");
     if (cal.joint_centres.count("wrist_r") && cal.joint_centres.count("wrist_l"))
       L["forearm"] = dist("elbow", "wrist");
-    // The trunk between the hip and shoulder centres, split in de Leva's proportions.
-    const double trunk = shZ - hipZ;
-    const double l0 = ref.segments()[static_cast<size_t>(ref.segmentIndex("lower_trunk"))].length_m;
-    const double m0 = ref.segments()[static_cast<size_t>(ref.segmentIndex("mid_trunk"))].length_m;
-    const double u0 = ref.segments()[static_cast<size_t>(ref.segmentIndex("upper_trunk"))].length_m;
-    const double k = trunk / (l0 + m0 + u0);
-    L["lower_trunk"] = k * l0;
-    L["mid_trunk"] = k * m0;
-    L["upper_trunk"] = k * u0;
+    // The trunk scaled so that the model's shoulder joints (Winter's 0.818 H level, inside
+    // the upper trunk) land on the measured shoulder centres; de Leva's proportions of the
+    // three trunk parts are kept.
+    const double hip0 = ws->segmentOrigin(ref.segmentIndex("lower_trunk")).z();
+    const double k = (shZ - hipZ) / (sh0 - hip0);
+    for (const char* part : {"lower_trunk", "mid_trunk", "upper_trunk"})
+      L[part] = k * ref.segments()[static_cast<size_t>(ref.segmentIndex(part))].length_m;
+    L["shoulder_height"] = shZ;
   } else {
     cal.height_m = hipEstimate;
     cal.notes.push_back("height " + fmt(cal.height_m, 3) + " m from the hip-centre height " +
@@ -437,10 +435,11 @@ StaticCalibration calibrateStatic(const Recording& st, const MarkerSet& set,
       it = L.erase(it);
       continue;
     }
-    if (it->second < 0.01 || it->second > 1.5)
+    const double hi = it->first == "shoulder_height" ? 2.5 : 1.5;  // a height, not a length
+    if (it->second < 0.01 || it->second > hi)
       throw InputError(st.source, "segment_lengths_m." + it->first,
                        "the static trial gives " + fmt(it->second, 4) +
-                           " m, outside 0.01 to 1.5 m: check the landmark markers");
+                           " m, outside 0.01 to " + fmt(hi, 1) + " m: check the landmark markers");
     ++it;
   }
   if (!(cal.height_m >= 1.0 && cal.height_m <= 2.5))

@@ -76,6 +76,7 @@ Anthropometry Anthropometry::load(const std::filesystem::path& root) {
   p.ankle_height_per_height = fraction("ankle_height_per_height");
   p.hip_width_per_height = fraction("hip_width_per_height");
   p.shoulder_width_per_height = fraction("shoulder_width_per_height");
+  p.shoulder_height_per_height = fraction("shoulder_height_per_height");
   p.hip_spacing_per_hip_width = fraction("hip_spacing_per_hip_width");
   p.shoulder_spacing_per_shoulder_width = fraction("shoulder_spacing_per_shoulder_width");
   p.ankle_from_heel_per_foot_length = fraction("ankle_from_heel_per_foot_length");

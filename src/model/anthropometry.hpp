@@ -24,6 +24,7 @@ struct BodyProportions {
   double ankle_height_per_height = 0;
   double hip_width_per_height = 0;
   double shoulder_width_per_height = 0;
+  double shoulder_height_per_height = 0;
   double hip_spacing_per_hip_width = 0;
   double shoulder_spacing_per_shoulder_width = 0;
   double ankle_from_heel_per_foot_length = 0;

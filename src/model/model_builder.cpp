@@ -72,7 +72,7 @@ std::pair<double, double> defaultRange(const std::string& dof) {
       {"lumbar_rotation", {-0.8, 0.8}},
       {"thoracic", {-0.5, 0.8}},
       {"neck", {-1.0, 1.0}},
-      {"shoulder_flexion", {-1.2, 3.2}},
+      {"shoulder_flexion", {-1.6, 3.2}},  // sprinters swing the arm back beyond 70 deg
       {"shoulder_adduction", {-1.4, 0.6}},
       {"shoulder_rotation", {-1.6, 1.6}},
       {"elbow", {-0.1, 2.6}},
@@ -335,7 +335,17 @@ Model::Description describe(const Subject& subject, Variant variant, const Anthr
     b.addPoint("head", "head", Vector3d(0, 0, neck + Lhead));  // vertex
   }
 
-  // --- arms: shoulder joint centres at the suprasternale height (modelling choice).
+  // --- arms: shoulder joint centres at Winter's shoulder height (0.818 H), which lies
+  // inside the upper trunk, below de Leva's suprasternale.
+  const double upperTrunkZ = hipZ + Llt + Lmt;
+  const double shoulderZ =
+      body.proportion("shoulder_height", pr.shoulder_height_per_height * H) - upperTrunkZ;
+  if (shoulderZ <= 0 || shoulderZ > Lut + 1e-9)
+    throw InputError(src, "segment_lengths_m.shoulder_height",
+                     "the shoulder joints must lie within the upper trunk, between " +
+                         std::to_string(upperTrunkZ) + " and " + std::to_string(upperTrunkZ + Lut) +
+                         " m above the soles; got " + std::to_string(shoulderZ + upperTrunkZ) +
+                         " m");
   for (Side side : {Side::Right, Side::Left}) {
     const std::string s = sideSuffix(side);
     const double y = (side == Side::Right ? -0.5 : 0.5) * shoulderSpacing;
@@ -346,7 +356,7 @@ Model::Description describe(const Subject& subject, Variant variant, const Anthr
                  {{"shoulder_" + s + "_flexion", mirrored(-Y, side)},
                   {"shoulder_" + s + "_adduction", mirrored(X, side)},
                   {"shoulder_" + s + "_rotation", mirrored(Z, side)}},
-                 Vector3d(0, y, Lut), m, Lua, vertical("upper_arm", Lua, false),
+                 Vector3d(0, y, shoulderZ), m, Lua, vertical("upper_arm", Lua, false),
                  body.verticalInertia("upper_arm", Lua, m));
     m = body.mass("forearm");
     b.addSegment("forearm_" + s, "upper_arm_" + s, "elbow_" + s, MobilizerType::Pin,

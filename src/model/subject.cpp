@@ -15,9 +15,20 @@ namespace {
 
 // Keys of [segment_lengths_m]: de Leva's segments (both sides alike) and the three
 // proportions of data/anthropometry/proportions.toml that a static trial can measure.
-const std::vector<std::string> kLengthKeys = {
-    "head",  "upper_trunk", "mid_trunk", "lower_trunk",  "upper_arm",   "forearm",         "hand",
-    "thigh", "shank",       "foot",      "ankle_height", "hip_spacing", "shoulder_spacing"};
+const std::vector<std::string> kLengthKeys = {"head",
+                                              "upper_trunk",
+                                              "mid_trunk",
+                                              "lower_trunk",
+                                              "upper_arm",
+                                              "forearm",
+                                              "hand",
+                                              "thigh",
+                                              "shank",
+                                              "foot",
+                                              "ankle_height",
+                                              "hip_spacing",
+                                              "shoulder_spacing",
+                                              "shoulder_height"};
 
 RspSegment readRspSegment(const TomlTable& t) {
   RspSegment s;
@@ -85,7 +96,9 @@ Subject readSubject(const TomlTable& t, const std::string& name) {
                                                     : " (did you mean \"" + suggestion + "\"?)"));
       }
       s.segment_lengths_m[key] =
-          lengths->numberInRange(key, 0.01, 1.5, "a length in m between 0.01 and 1.5");
+          key == "shoulder_height"
+              ? lengths->numberInRange(key, 0.5, 2.5, "a height in m between 0.5 and 2.5")
+              : lengths->numberInRange(key, 0.01, 1.5, "a length in m between 0.01 and 1.5");
     }
   }
   if (auto p = t.optionalTable("prosthesis")) s.prosthesis = readProsthesis(*p);
