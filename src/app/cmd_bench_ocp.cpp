@@ -37,6 +37,8 @@ struct BenchArgs {
   bool skipScaling = false;
   bool progress = false;
   bool onlySolve = false;
+  std::string hessian = "both";
+  int profileJacobians = 0;
   bool json = false;
 };
 
@@ -46,6 +48,9 @@ const char* methodName(ocp::SensitivityMethod m) {
 
 void runBench(const BenchArgs& a, const GlobalOptions& global) {
   if (a.intervals < 2) throw InputError("--intervals", "", "must be at least 2");
+  if (a.hessian != "both" && a.hessian != "block-bfgs" && a.hessian != "limited-memory")
+    throw InputError("--hessian", "",
+                     "expected both, block-bfgs or limited-memory, got '" + a.hessian + "'");
   const Model model =
       Model::build(loadSubject(resolveSubjectFile(a.subject, global.root)), Variant::TwoDPlus);
   const std::string point = model.subject().hasAmputation() ? "rsp_tip" : "toe_l";
@@ -84,7 +89,9 @@ void runBench(const BenchArgs& a, const GlobalOptions& global) {
   } else if (a.method != "bdf") {
     throw InputError("--method", "", "expected bdf, adams or adams-newton, got '" + a.method + "'");
   }
-  s.trackedStates = L.nq;
+  // Track the joint angles (not the floating base) towards the reference pose.
+  for (int i = 0; i < L.nq; ++i)
+    if (model.dofs()[i].name.rfind("pelvis", 0) != 0) s.trackedStates.push_back(L.q() + i);
 
   const int nx = L.nx(), nu = L.nact;
   nlohmann::json j;
@@ -156,6 +163,18 @@ void runBench(const BenchArgs& a, const GlobalOptions& global) {
     return t;
   };
 
+  if (a.profileJacobians > 0) {
+    // Only Jacobians with the default options (for a profiler).
+    ocp::MultipleShooting nlp(problem);
+    const Eigen::VectorXd z = nlp.pack(point0);
+    double f;
+    Eigen::VectorXd g, grad, jac;
+    ocp::Timing t =
+        ocp::timeCalls([&] { nlp.evalDerivatives(z, f, g, grad, jac); }, a.profileJacobians);
+    std::fprintf(stderr, "bench ocp: %d Jacobians, %.3f s CPU each (min)\n", a.profileJacobians,
+                 t.cpuMin);
+    return;
+  }
   if (!a.onlySolve) {
     long plainSteps = 0;
     const ocp::Timing plain = valueTime(problem, point0, &plainSteps);
@@ -240,6 +259,9 @@ void runBench(const BenchArgs& a, const GlobalOptions& global) {
     nlohmann::json hess;
     for (auto h :
          {ocp::HessianApproximation::BlockBfgs, ocp::HessianApproximation::LimitedMemory}) {
+      if ((a.hessian == "block-bfgs" && h != ocp::HessianApproximation::BlockBfgs) ||
+          (a.hessian == "limited-memory" && h != ocp::HessianApproximation::LimitedMemory))
+        continue;
       ocp::SolverOptions o = ocp::SolverOptions::quiet();
       if (a.progress) o.progress = &std::cerr;
       o.hessian = h;
@@ -305,6 +327,10 @@ void addBenchOcpCommand(CLI::App& bench, const GlobalOptions& global) {
   cmd->add_flag("--only-solve", args->onlySolve,
                 "only the Hessian comparison (solve with each Hessian option)");
   cmd->add_flag("--progress", args->progress, "Ipopt progress of the solves on stderr");
+  cmd->add_option("--profile-jacobians", args->profileJacobians,
+                  "only time this many Jacobians with the default options (for a profiler)");
+  cmd->add_option("--hessian", args->hessian,
+                  "Hessian options to compare: both (default), block-bfgs or limited-memory");
   cmd->add_flag("--json", args->json, "print one JSON object on stdout");
   cmd->callback([args, &global] { runBench(*args, global); });
 }

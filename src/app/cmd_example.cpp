@@ -26,7 +26,7 @@ struct ExampleArgs {
   int intervals = 0;
   int threads = 1;
   std::string hessian = "block-bfgs";
-  std::string sensitivity = "simultaneous";
+  std::string sensitivity = "staggered";
   int maxIterations = 500;
   double tolerance = 1e-8;
   bool json = false;
@@ -168,7 +168,7 @@ void addExampleCommand(CLI::App& app, const GlobalOptions& /*global*/) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--hessian", args->hessian, "block-bfgs (default) or limited-memory");
   cmd->add_option("--sensitivity", args->sensitivity,
-                  "CVODES sensitivity method: simultaneous (default) or staggered");
+                  "CVODES sensitivity method: staggered (default) or simultaneous");
   cmd->add_option("--max-iter", args->maxIterations, "Ipopt iteration limit");
   cmd->add_option("--tol", args->tolerance, "Ipopt tolerance (scaled NLP)");
   cmd->add_flag("--json", args->json, "print one JSON object on stdout");

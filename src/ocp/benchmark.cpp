@@ -11,17 +11,19 @@ namespace longjump::ocp {
 
 namespace {
 
-/// 1/2 |W (x[0:n] - ref)|^2 with W = 1/scale.
+/// 1/2 sum over the tracked states of ((x_i - ref_i)/scale_i)^2.
 std::shared_ptr<const NodeFunction> poseTracking(const Eigen::VectorXd& ref,
-                                                 const Eigen::VectorXd& scale, int n) {
+                                                 const Eigen::VectorXd& scale,
+                                                 const std::vector<int>& states) {
+  const int n = static_cast<int>(states.size());
   return std::make_shared<LambdaNodeFunction>(
       n,
-      [ref, scale, n](const NodePoint&, VectorIn x, VectorIn, VectorIn, VectorOut r) {
-        for (int i = 0; i < n; ++i) r[i] = (x[i] - ref[i]) / scale[i];
+      [ref, scale, states, n](const NodePoint&, VectorIn x, VectorIn, VectorIn, VectorOut r) {
+        for (int i = 0; i < n; ++i) r[i] = (x[states[i]] - ref[states[i]]) / scale[states[i]];
       },
-      [scale, n](const NodePoint&, VectorIn, VectorIn, VectorIn, MatrixOut gx, MatrixOut,
-                 MatrixOut) {
-        for (int i = 0; i < n; ++i) gx(i, i) = 1.0 / scale[i];
+      [scale, states, n](const NodePoint&, VectorIn, VectorIn, VectorIn, MatrixOut gx, MatrixOut,
+                         MatrixOut) {
+        for (int i = 0; i < n; ++i) gx(i, states[i]) = 1.0 / scale[states[i]];
       });
 }
 
@@ -63,7 +65,9 @@ Problem shootingBenchmarkProblem(const ShootingBenchmarkSetup& s, int intervals)
     ph.duration = {0.5 * h, 1.5 * h, h};
     ph.stateScale = s.xScale;
     ph.controlScale = s.uScale;
-    if (s.trackedStates > 0) {
+    for (int k : s.trackedStates)
+      if (k < 0 || k >= nx) throw InputError("benchmark", "trackedStates", "index out of range");
+    if (!s.trackedStates.empty()) {
       LeastSquaresTerm t;
       t.name = std::string("pose ") + names[i];
       t.residual = poseTracking(s.x0, s.xScale, s.trackedStates);

@@ -21,9 +21,9 @@ struct ShootingBenchmarkSetup {
   Eigen::VectorXd xScale, uScale;
   double intervalDuration = 0.02;
   IntegratorOptions integrator;
-  /// The first `trackedStates` states are tracked towards x0 (least squares, weight 1), the
-  /// controls towards 0 with `controlWeight`.
-  int trackedStates = 0;
+  /// These states are tracked towards x0 (least squares, residual (x - x0)/scale, weight 1),
+  /// the controls towards 0 with `controlWeight`.
+  std::vector<int> trackedStates;
   double controlWeight = 1e-6;
 };
 

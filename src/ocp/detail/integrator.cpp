@@ -11,6 +11,7 @@
 #include <limits>
 
 #include "common/error.hpp"
+#include "ocp/detail/linear_solver.hpp"
 
 namespace longjump::ocp::detail {
 
@@ -120,7 +121,7 @@ IntervalIntegrator::IntervalIntegrator(const IntervalSetup& setup, SUNContext ct
   check(CVodeSetMaxNumSteps(mem_, o.maxSteps), "CVodeSetMaxNumSteps");
   if (o.nonlinearSolver == NonlinearSolverType::Newton) {
     A_ = SUNDenseMatrix(nx, nx, ctx);
-    LS_ = SUNLinSol_Dense(y_, A_, ctx);
+    LS_ = makeStructuredDenseSolver(nx, ctx);
     check(CVodeSetLinearSolver(mem_, LS_, A_), "CVodeSetLinearSolver");
     check(CVodeSetJacFn(mem_, cvJac), "CVodeSetJacFn");
   } else {
