@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages longjump needs (only the missing ones), then configures and
 # builds it in build/. Idempotent: a second run installs nothing and rebuilds incrementally.
-#   scripts/setup.sh [--no-build] [--build-dir DIR]
+#   scripts/setup.sh [--no-build] [--build-dir DIR] [--werror]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -14,10 +14,12 @@ PACKAGES=(
 )
 BUILD_DIR=build
 DO_BUILD=1
+CMAKE_ARGS=(-DCMAKE_BUILD_TYPE=Release)
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --no-build) DO_BUILD=0 ;;
     --build-dir) BUILD_DIR="$2"; shift ;;
+    --werror) CMAKE_ARGS+=(-DLONGJUMP_WERROR=ON) ;;
     *) echo "setup.sh: unknown option $1" >&2; exit 2 ;;
   esac
   shift
@@ -38,8 +40,11 @@ else
 fi
 
 if [[ $DO_BUILD -eq 1 ]]; then
-  if [[ ! -f "$BUILD_DIR/CMakeCache.txt" ]]; then
-    cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release
+  # Configuring again is cheap and applies the options to an existing build folder.
+  if [[ -f "$BUILD_DIR/CMakeCache.txt" ]]; then
+    cmake -S . -B "$BUILD_DIR" "${CMAKE_ARGS[@]}" > /dev/null
+  else
+    cmake -S . -B "$BUILD_DIR" -G Ninja "${CMAKE_ARGS[@]}"
   fi
   cmake --build "$BUILD_DIR" -j "$(nproc)"
 fi
