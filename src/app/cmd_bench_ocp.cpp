@@ -9,8 +9,11 @@
 //   seconds_per_jacobian_by_intervals  25, 50, 100, 200 intervals
 // plus both CVODES sensitivity methods and, over a few Ipopt iterations of a tracking problem,
 // the time split per iteration and the Ipopt share for both Hessian options.
+#include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 
@@ -41,10 +44,6 @@ struct BenchArgs {
   int profileJacobians = 0;
   bool json = false;
 };
-
-const char* methodName(ocp::SensitivityMethod m) {
-  return m == ocp::SensitivityMethod::Simultaneous ? "simultaneous" : "staggered";
-}
 
 void runBench(const BenchArgs& a, const GlobalOptions& global) {
   if (a.intervals < 2) throw InputError("--intervals", "", "must be at least 2");
@@ -148,21 +147,6 @@ void runBench(const BenchArgs& a, const GlobalOptions& global) {
                  st.integratorSteps / evals, st.rhsCalls / evals, st.jacobianCalls / evals);
     return t;
   };
-  auto valueTime = [&](const ocp::Problem& prob, const ocp::Iterate& at, long* steps) {
-    ocp::MultipleShooting nlp(prob);
-    const Eigen::VectorXd z = nlp.pack(at);
-    double f;
-    Eigen::VectorXd g;
-    ocp::Timing t = ocp::timeCalls([&] { nlp.evalValues(z, f, g); }, a.repeats);
-    const ocp::EvaluationStats st = nlp.stats();
-    const long evals = std::max(1L, st.valueEvaluations);
-    *steps = st.integratorSteps / evals;
-    std::fprintf(stderr,
-                 "  per evaluation: %ld steps, %ld RHS calls, %ld dense dynamics Jacobians\n",
-                 st.integratorSteps / evals, st.rhsCalls / evals, st.jacobianCalls / evals);
-    return t;
-  };
-
   if (a.profileJacobians > 0) {
     // Only Jacobians with the default options (for a profiler).
     ocp::MultipleShooting nlp(problem);
@@ -176,64 +160,100 @@ void runBench(const BenchArgs& a, const GlobalOptions& global) {
     return;
   }
   if (!a.onlySolve) {
-    long plainSteps = 0;
-    const ocp::Timing plain = valueTime(problem, point0, &plainSteps);
-    // Single-threaded figures are process CPU seconds (robust on a shared machine), the
-    // two-thread speed-up is wall-clock.
-    const double floor = (nx + nu + 1) * plain.cpuMin;
-    j["plain_integration_s"] = plain.cpuMin;
-    j["plain_steps"] = plainSteps;
-    j["floor_s"] = floor;
-    std::fprintf(stderr, "bench ocp: plain integration %.4f s (%ld steps), floor %.3f s\n",
-                 plain.cpuMin, plainSteps, floor);
-
-    nlohmann::json methods;
-    double best = 0, bestWall = 0;
-    ocp::SensitivityMethod bestMethod = ocp::SensitivityMethod::Simultaneous;
-    for (auto m : {ocp::SensitivityMethod::Simultaneous, ocp::SensitivityMethod::Staggered}) {
-      ocp::EvaluationOptions eo;
-      eo.sensitivityMethod = m;
-      long steps = 0;
-      const ocp::Timing ours = jacobianTime(problem, point0, eo, &steps);
-      eo.sensitivityRhs = ocp::SensitivityRhs::CvodesDifferenceQuotient;
-      long dqSteps = 0;
-      const ocp::Timing dq = jacobianTime(problem, point0, eo, &dqSteps);
-      methods[methodName(m)] = {{"jacobian_s", ours.cpuMin},
-                                {"jacobian_wall_s", ours.min},
-                                {"cvodes_dq_jacobian_s", dq.cpuMin},
-                                {"steps", steps},
-                                {"cvodes_dq_steps", dqSteps},
-                                {"jacobian_over_floor", ours.cpuMin / floor},
-                                {"cvodes_dq_over_ours", dq.cpuMin / ours.cpuMin}};
-      std::fprintf(stderr,
-                   "bench ocp: %-12s Jacobian %.3f s (%ld steps), CVODES DQ %.3f s (%ld steps)\n",
-                   methodName(m), ours.cpuMin, steps, dq.cpuMin, dqSteps);
-      if (best == 0 || ours.cpuMin < best) {
-        best = ours.cpuMin;
-        bestWall = ours.min;
-        bestMethod = m;
+    // All variants are timed interleaved (one call of each per round, `repeats` rounds), so that
+    // a change of the machine's load affects them alike; the minimum per variant is kept.
+    // Single-threaded figures are process CPU seconds, the two-thread speed-up is wall-clock.
+    struct Variant {
+      std::string name;
+      bool derivatives;
+      ocp::EvaluationOptions options;
+      std::unique_ptr<ocp::MultipleShooting> nlp;
+      Eigen::VectorXd z;
+      double cpu = 1e300, wall = 1e300;
+    };
+    std::vector<Variant> vs;
+    auto add = [&](const std::string& name, bool derivs, ocp::SensitivityMethod m,
+                   ocp::SensitivityRhs rhs, int threads) {
+      Variant v;
+      v.name = name;
+      v.derivatives = derivs;
+      v.options.sensitivityMethod = m;
+      v.options.sensitivityRhs = rhs;
+      v.options.threads = threads;
+      v.nlp = std::make_unique<ocp::MultipleShooting>(problem, v.options);
+      v.z = v.nlp->pack(point0);
+      vs.push_back(std::move(v));
+    };
+    using SM = ocp::SensitivityMethod;
+    using SR = ocp::SensitivityRhs;
+    add("plain", false, SM::Staggered, SR::Engine, 1);
+    add("simultaneous", true, SM::Simultaneous, SR::Engine, 1);
+    add("simultaneous_dq", true, SM::Simultaneous, SR::CvodesDifferenceQuotient, 1);
+    add("staggered", true, SM::Staggered, SR::Engine, 1);
+    add("staggered_dq", true, SM::Staggered, SR::CvodesDifferenceQuotient, 1);
+    add("simultaneous_2_threads", true, SM::Simultaneous, SR::Engine, 2);
+    add("staggered_2_threads", true, SM::Staggered, SR::Engine, 2);
+    double f;
+    Eigen::VectorXd g, grad, jac;
+    for (int round = 0; round <= std::max(1, a.repeats); ++round)
+      for (Variant& v : vs) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const double c0 = static_cast<double>(std::clock()) / CLOCKS_PER_SEC;
+        if (v.derivatives)
+          v.nlp->evalDerivatives(v.z, f, g, grad, jac);
+        else
+          v.nlp->evalValues(v.z, f, g);
+        const double cpu = static_cast<double>(std::clock()) / CLOCKS_PER_SEC - c0;
+        const double wall =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (round == 0) continue;  // warm-up
+        v.cpu = std::min(v.cpu, cpu);
+        v.wall = std::min(v.wall, wall);
       }
+    nlohmann::json variants;
+    std::map<std::string, const Variant*> by;
+    for (const Variant& v : vs) {
+      const ocp::EvaluationStats st = v.nlp->stats();
+      const long evals =
+          std::max(1L, v.derivatives ? st.derivativeEvaluations : st.valueEvaluations);
+      variants[v.name] = {{"cpu_s", v.cpu},
+                          {"wall_s", v.wall},
+                          {"steps", st.integratorSteps / evals},
+                          {"rhs_calls", st.rhsCalls / evals},
+                          {"dense_jacobians", st.jacobianCalls / evals}};
+      std::fprintf(stderr,
+                   "bench ocp: %-24s cpu %.3f s  wall %.3f s  %ld steps, %ld RHS calls, %ld dense "
+                   "Jacobians per evaluation\n",
+                   v.name.c_str(), v.cpu, v.wall, st.integratorSteps / evals, st.rhsCalls / evals,
+                   st.jacobianCalls / evals);
+      by[v.name] = &v;
+    }
+    j["variants"] = variants;
+    const double floor = (nx + nu + 1) * by["plain"]->cpu;
+    j["plain_integration_s"] = by["plain"]->cpu;
+    j["floor_s"] = floor;
+    nlohmann::json methods;
+    for (const char* m : {"simultaneous", "staggered"}) {
+      const double ours = by[m]->cpu, dq = by[std::string(m) + "_dq"]->cpu;
+      methods[m] = {{"jacobian_s", ours},
+                    {"cvodes_dq_jacobian_s", dq},
+                    {"jacobian_over_floor", ours / floor},
+                    {"cvodes_dq_over_ours", dq / ours},
+                    {"speedup_2_threads", by[m]->wall / by[std::string(m) + "_2_threads"]->wall}};
     }
     j["sensitivity_methods"] = methods;
-    j["fastest_sensitivity_method"] = methodName(bestMethod);
+    const std::string bestName =
+        by["staggered"]->cpu <= by["simultaneous"]->cpu ? "staggered" : "simultaneous";
+    const ocp::SensitivityMethod bestMethod =
+        bestName == "staggered" ? SM::Staggered : SM::Simultaneous;
+    const double best = by[bestName]->cpu;
+    j["fastest_sensitivity_method"] = bestName;
     j["jacobian_s"] = best;
     j["jacobian_over_floor"] = best / floor;
-    j["cvodes_dq_over_ours"] = methods[methodName(bestMethod)]["cvodes_dq_over_ours"];
-
-    {
-      ocp::EvaluationOptions eo;
-      eo.sensitivityMethod = bestMethod;
-      eo.threads = 2;
-      const ocp::Timing two = jacobianTime(problem, point0, eo);
-      eo.threads = 1;
-      const ocp::Timing one = jacobianTime(problem, point0, eo);
-      const double oneWall = std::min(bestWall, one.min);
-      j["jacobian_1_thread_wall_s"] = oneWall;
-      j["jacobian_2_threads_wall_s"] = two.min;
-      j["speedup_2_threads"] = oneWall / two.min;
-      std::fprintf(stderr, "bench ocp: 1 thread %.3f s, 2 threads %.3f s (wall), speed-up %.2f\n",
-                   oneWall, two.min, oneWall / two.min);
-    }
+    j["cvodes_dq_over_ours"] = methods[bestName]["cvodes_dq_over_ours"];
+    j["jacobian_1_thread_wall_s"] = by[bestName]->wall;
+    j["jacobian_2_threads_wall_s"] = by[bestName + "_2_threads"]->wall;
+    j["speedup_2_threads"] = methods[bestName]["speedup_2_threads"];
 
     if (!a.skipScaling) {
       nlohmann::json byN = nlohmann::json::object();

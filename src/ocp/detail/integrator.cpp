@@ -385,9 +385,27 @@ void IntervalIntegrator::ensureJacobian(double s, const double* y) {
       }
     }
   }
+  // Row structure of fx for the sensitivity products.
+  denseRows_.clear();
+  sparseEntries_.clear();
+  for (int r = 0; r < nx; ++r) {
+    int nnz = 0;
+    for (int j = 0; j < nx; ++j) nnz += fx_(r, j) != 0.0;
+    if (nnz > 4) {
+      denseRows_.push_back(r);
+    } else {
+      for (int j = 0; j < nx; ++j)
+        if (fx_(r, j) != 0.0) sparseEntries_.push_back({r, j, fx_(r, j)});
+    }
+  }
+  if (denseRows_.size() != static_cast<size_t>(nx)) {
+    fxDense_.resize(static_cast<int>(denseRows_.size()), nx);
+    for (size_t r = 0; r < denseRows_.size(); ++r) fxDense_.row(r) = fx_.row(denseRows_[r]);
+  }
   jacY_ = Eigen::Map<const Eigen::VectorXd>(y, nx);
   jacS_ = s;
   jacValid_ = true;
+  jacReusedForNewton_ = false;
 }
 
 void IntervalIntegrator::ensureTimeDerivative(double s, const double* y) {
@@ -406,7 +424,11 @@ void IntervalIntegrator::ensureTimeDerivative(double s, const double* y) {
 }
 
 int IntervalIntegrator::jac(double s, const double* y, SUNMatrix J) {
-  ensureJacobian(s, y);
+  // The Newton iteration matrix only needs an approximate Jacobian: reuse the one built for
+  // the sensitivities at the last point of this interval, once; a second request without a
+  // new Jacobian in between (e.g. after a convergence failure) gets a fresh one.
+  if (!(jacValid_ && !jacReusedForNewton_)) ensureJacobian(s, y);
+  jacReusedForNewton_ = true;
   const int nx = setup_.nx;
   const double c = in_.delta * theta_[setup_.thetaH()];
   // SUNDenseMatrix is column-major like Eigen.
@@ -465,7 +487,18 @@ int IntervalIntegrator::sensRhs(double s, const double* y, const double* ydot, N
   } else {
     for (int j = 0; j < ns_; ++j)
       std::memcpy(Y_.col(j).data(), N_VGetArrayPointer(yS[j]), sizeof(double) * nx);
-    R_.noalias() = fx_ * Y_;
+    // fx Y using the Jacobian's row structure: zero rows (e.g. tau' = u), sparse rows
+    // (q' = qdot) and a compact dense GEMM for the rest.
+    if (denseRows_.size() == static_cast<size_t>(nx)) {
+      R_.noalias() = fx_ * Y_;
+    } else {
+      R_.setZero();
+      if (!denseRows_.empty()) {
+        RD_.noalias() = fxDense_ * Y_;
+        for (size_t r = 0; r < denseRows_.size(); ++r) R_.row(denseRows_[r]) = RD_.row(r);
+      }
+      for (const SparseEntry& e : sparseEntries_) R_.row(e.row) += e.value * Y_.row(e.col);
+    }
     R_ *= c;
     for (int j = 0; j < ns_; ++j) {
       const int th = plist_[j];

@@ -115,8 +115,14 @@ class IntervalIntegrator {
 
   // Scratch and caches (reset at every integrate call).
   Eigen::VectorXd x_, u_, pdyn_, f_, f2_, xp_, up_, pp_, ft_;
-  Eigen::MatrixXd fx_, fu_, fp_, Y_, R_;
-  bool jacValid_ = false, quadJacValid_ = false, ftValid_ = false;
+  Eigen::MatrixXd fx_, fu_, fp_, Y_, R_, RD_, fxDense_;
+  struct SparseEntry {
+    int row, col;
+    double value;
+  };
+  std::vector<int> denseRows_;
+  std::vector<SparseEntry> sparseEntries_;
+  bool jacValid_ = false, quadJacValid_ = false, ftValid_ = false, jacReusedForNewton_ = false;
   double jacS_ = 0, quadJacS_ = 0, ftS_ = 0;
   Eigen::VectorXd jacY_, quadJacY_, ftY_;
   // Lagrange integrand Jacobians per term: lx (1 x nx), lu (1 x nu), lp (1 x np), lt.
