@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <cmath>
+#include <limits>
 
 #include "common/error.hpp"
 #include "model/model_description.hpp"
@@ -57,6 +58,7 @@ MultibodyDynamics::MultibodyDynamics(const Model& model)
   s_->G.resize(3, nq_);
   s_->bias.resize(3);
   s_->MinvGT.resize(nq_, 3);
+  for (const auto& d : model.dofs()) translational_.push_back(d.kind == DofKind::Translational);
 }
 
 MultibodyDynamics::~MultibodyDynamics() = default;
@@ -174,6 +176,101 @@ void MultibodyDynamics::calcTorqueJacobian(const ContactPoint* c,
   Eigen::MatrixXd dl = -S.ldlt().solve(G * dqddot);
   dqddot.noalias() += MinvGT * dl;
   if (dlambda) *dlambda = dl;
+}
+
+void MultibodyDynamics::kktResidual(const ContactPoint* c,
+                                    const Eigen::Ref<const Eigen::VectorXd>& q,
+                                    const Eigen::Ref<const Eigen::VectorXd>& qdot,
+                                    const Eigen::Ref<const Eigen::VectorXd>& tau,
+                                    const Eigen::VectorXd& qddot, const Eigen::VectorXd& lambda,
+                                    Eigen::Ref<Eigen::VectorXd> r1, Eigen::Ref<Eigen::VectorXd> r2) {
+  ws_->setState(q, qdot);
+  calcGeneralizedForce(q, qdot, tau, s_->force);
+  toSimTK(s_->force, s_->mobilityForce);
+  toSimTK(qddot, s_->udot);
+  // Recursive Newton-Euler: M qddot + N - f_applied (gravity passed as body forces).
+  ws_->matter().calcResidualForceIgnoringConstraints(ws_->state(), s_->mobilityForce,
+                                                     ws_->gravity().getBodyForces(ws_->state()),
+                                                     s_->udot, s_->minvV);
+  toEigen(s_->minvV, r1);
+  if (!c) return;
+  contactJacobian(*c);
+  const int m = c->size();
+  r1.noalias() -= s_->G.topRows(m).transpose() * lambda;
+  r2.noalias() = s_->G.topRows(m) * qddot + s_->bias.head(m);
+}
+
+void MultibodyDynamics::calcAccelerationJacobian(const ContactPoint* c,
+                                                 const Eigen::Ref<const Eigen::VectorXd>& q0,
+                                                 const Eigen::Ref<const Eigen::VectorXd>& qd0,
+                                                 const Eigen::Ref<const Eigen::VectorXd>& tau,
+                                                 Eigen::Ref<Eigen::VectorXd> qddot,
+                                                 Eigen::Ref<Eigen::MatrixXd> dq,
+                                                 Eigen::Ref<Eigen::MatrixXd> dqdot,
+                                                 Eigen::Ref<Eigen::MatrixXd> dtau, bool central) {
+  const int n = nq_, m = c ? c->size() : 0;
+  LONGJUMP_ASSERT(dq.rows() == n && dq.cols() == n && dqdot.rows() == n && dqdot.cols() == n,
+                  "acceleration Jacobian size");
+  // Base point: qddot, lambda, and (in calcTorqueJacobian) M^-1, G, G M^-1 G^T.
+  Eigen::VectorXd lambda = Eigen::VectorXd::Zero(m);
+  if (c)
+    calcContactAcceleration(*c, q0, qd0, tau, qddot, lambda);
+  else
+    calcFlightAcceleration(q0, qd0, tau, qddot);
+  const Eigen::VectorXd qdd0 = qddot;
+  Eigen::MatrixXd dl;
+  calcTorqueJacobian(c, q0, dtau, c ? &dl : nullptr);
+  const Eigen::MatrixXd& Minv = s_->Minv_e;
+  Eigen::MatrixXd G, MinvGT;
+  Eigen::LDLT<Eigen::MatrixXd> S;
+  if (c) {
+    contactJacobian(*c);  // at the base point (calcTorqueJacobian left q there)
+    G = s_->G.topRows(m);
+    MinvGT = Minv * G.transpose();
+    S.compute(G * MinvGT);
+  }
+  // d qddot from the linearised KKT system: M dqdd - G^T dl = -r1, G dqdd = -r2.
+  auto solve = [&](const Eigen::VectorXd& r1, const Eigen::VectorXd& r2, auto out) {
+    Eigen::VectorXd minvR1 = Minv * r1;
+    if (!c) {
+      out = -minvR1;
+      return;
+    }
+    Eigen::VectorXd dlam = S.solve(G * minvR1 - r2);
+    out = -minvR1 + MinvGT * dlam;
+  };
+  const double rel = central ? std::cbrt(std::numeric_limits<double>::epsilon())
+                             : std::sqrt(std::numeric_limits<double>::epsilon());
+  Eigen::VectorXd q = q0, qd = qd0, r1p(n), r2p(m), r1m(n), r2m(m);
+  // The residual at the base point vanishes up to round-off; forward differences use it.
+  Eigen::VectorXd r10(n), r20(m);
+  if (!central) kktResidual(c, q0, qd0, tau, qdd0, lambda, r10, r20);
+  auto column = [&](Eigen::VectorXd& var, int j, auto out) {
+    const double v = var[j], h = rel * std::max(1.0, std::abs(v));
+    var[j] = v + h;
+    kktResidual(c, q, qd, tau, qdd0, lambda, r1p, r2p);
+    if (central) {
+      var[j] = v - h;
+      kktResidual(c, q, qd, tau, qdd0, lambda, r1m, r2m);
+      solve((r1p - r1m) / (2 * h), (r2p - r2m) / (2 * h), out);
+    } else {
+      solve((r1p - r10) / h, (r2p - r20) / h, out);
+    }
+    var[j] = v;
+  };
+  // qdot columns first: q stays at the base point, so Simbody keeps its Position cache.
+  for (int j = 0; j < n; ++j) {
+    if (translational_[j])
+      dqdot.col(j).setZero();
+    else
+      column(qd, j, dqdot.col(j));
+  }
+  for (int j = 0; j < n; ++j) {
+    if (translational_[j])
+      dq.col(j).setZero();
+    else
+      column(q, j, dq.col(j));
+  }
 }
 
 void MultibodyDynamics::applyImpactMap(const ContactPoint& c,

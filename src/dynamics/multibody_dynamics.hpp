@@ -73,6 +73,24 @@ class MultibodyDynamics {
   void calcTorqueJacobian(const ContactPoint* contact, const Eigen::Ref<const Eigen::VectorXd>& q,
                           Eigen::Ref<Eigen::MatrixXd> dqddot, Eigen::MatrixXd* dlambda = nullptr);
 
+  /// The whole Jacobian of qddot(q, qdot, tau) (each nq x ...): dtau analytic as in
+  /// calcTorqueJacobian; the q and qdot columns by differences of the inverse-dynamics
+  /// residual of the KKT system (paper eq. modelingEoMContactLinear), linearised at the
+  /// base point: with R = M qddot + N - f - G^T lambda and r = G qddot + Gdot qdot,
+  /// [M -G^T; G 0] [d qddot; d lambda] = -[dR; dr]. One residual costs an O(n) recursive
+  /// Newton-Euler pass instead of a forward-dynamics solve, M^-1 and G come from the base
+  /// point, and the base translations (positions and velocities) get exact zero columns:
+  /// accelerations are invariant under translating the body or moving it at constant
+  /// velocity (uniform gravity, a ground-fixed contact direction). `central` selects
+  /// central instead of forward differences. Returns qddot at the base point in `qddot`.
+  void calcAccelerationJacobian(const ContactPoint* contact,
+                                const Eigen::Ref<const Eigen::VectorXd>& q,
+                                const Eigen::Ref<const Eigen::VectorXd>& qdot,
+                                const Eigen::Ref<const Eigen::VectorXd>& tau,
+                                Eigen::Ref<Eigen::VectorXd> qddot, Eigen::Ref<Eigen::MatrixXd> dq,
+                                Eigen::Ref<Eigen::MatrixXd> dqdot, Eigen::Ref<Eigen::MatrixXd> dtau,
+                                bool central = false);
+
   /// Touchdown impact map: given q and the velocity before impact, the velocity after
   /// (contact point at rest along the axes) and the impulse the ground exerts on the athlete
   /// (world components, N s): v+ = v- + M^-1 G^T P with G v+ = 0. Equals the paper's
@@ -109,10 +127,18 @@ class MultibodyDynamics {
   void realizeDynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
                        const Eigen::Ref<const Eigen::VectorXd>& qdot);
   void contactJacobian(const ContactPoint& c);  // fills G_ (m x nq) and bias_ (m)
+  /// R = M qddot + N - f(q, qdot, tau) - G^T lambda and r = G qddot + Gdot qdot at the
+  /// workspace's current (q, qdot), for given qddot and lambda (out: r1 n, r2 m).
+  void kktResidual(const ContactPoint* c, const Eigen::Ref<const Eigen::VectorXd>& q,
+                   const Eigen::Ref<const Eigen::VectorXd>& qdot,
+                   const Eigen::Ref<const Eigen::VectorXd>& tau, const Eigen::VectorXd& qddot,
+                   const Eigen::VectorXd& lambda, Eigen::Ref<Eigen::VectorXd> r1,
+                   Eigen::Ref<Eigen::VectorXd> r2);
 
   std::unique_ptr<ModelWorkspace> ws_;
   int nq_ = 0, nact_ = 0;
   int headSegment_ = -1;
+  std::vector<bool> translational_;  // base translations: exact zero Jacobian columns
   // Scratch, preallocated: the hot path does not allocate.
   struct Scratch;
   std::unique_ptr<Scratch> s_;

@@ -88,53 +88,14 @@ bool LongJumpPhaseDynamics::calcJacobian(ocp::Workspace& wsBase, double, ocp::Ve
                                          ocp::MatrixOut fu, ocp::MatrixOut) const {
   auto& ws = phaseWorkspace(wsBase);
   const int n = layout_.nq, na = layout_.nact;
-  Eigen::VectorXd q = x.segment(0, n), qd = x.segment(n, n);
-  const auto tau = x.segment(2 * n, na);
-  const ContactPoint* c = contact_ ? &*contact_ : nullptr;
-  auto lambda = ws.lambda.head(c ? c->size() : 0);
-  auto acceleration = [&](Eigen::VectorXd& out) {
-    if (c)
-      ws.dyn.calcContactAcceleration(*c, q, qd, tau, out, lambda);
-    else
-      ws.dyn.calcFlightAcceleration(q, qd, tau, out);
-  };
   // d qdot / d qdot = I, d tau/dt / d u = I: the linear parts.
   fx.block(0, n, n, n).setIdentity();
   fu.block(2 * n, 0, na, na).setIdentity();
-  // Analytic torque columns at the base point (Position stage cached for what follows).
-  ws.dyn.calcTorqueJacobian(c, q, ws.dqdd_dtau);
-  fx.block(n, 2 * n, n, na) = ws.dqdd_dtau;
-  const bool central = differences_ == Differences::Central;
-  if (!central) acceleration(ws.qdd);
-  // qdot columns first: q stays at the base point, so Simbody keeps its Position cache.
-  const double rel = central ? std::cbrt(std::numeric_limits<double>::epsilon())
-                             : std::sqrt(std::numeric_limits<double>::epsilon());
-  for (int j = 0; j < n; ++j) {
-    const double v = qd[j], h = rel * std::max(1.0, std::abs(v));
-    qd[j] = v + h;
-    acceleration(ws.qddPlus);
-    if (central) {
-      qd[j] = v - h;
-      acceleration(ws.qddMinus);
-      fx.block(n, n + j, n, 1) = (ws.qddPlus - ws.qddMinus) / (2 * h);
-    } else {
-      fx.block(n, n + j, n, 1) = (ws.qddPlus - ws.qdd) / h;
-    }
-    qd[j] = v;
-  }
-  for (int j = 0; j < n; ++j) {
-    const double v = q[j], h = rel * std::max(1.0, std::abs(v));
-    q[j] = v + h;
-    acceleration(ws.qddPlus);
-    if (central) {
-      q[j] = v - h;
-      acceleration(ws.qddMinus);
-      fx.block(n, j, n, 1) = (ws.qddPlus - ws.qddMinus) / (2 * h);
-    } else {
-      fx.block(n, j, n, 1) = (ws.qddPlus - ws.qdd) / h;
-    }
-    q[j] = v;
-  }
+  ws.dyn.calcAccelerationJacobian(contact_ ? &*contact_ : nullptr, x.segment(0, n),
+                                  x.segment(n, n), x.segment(2 * n, na), ws.qdd,
+                                  fx.block(n, 0, n, n), fx.block(n, n, n, n),
+                                  fx.block(n, 2 * n, n, na),
+                                  differences_ == Differences::Central);
   return true;
 }
 

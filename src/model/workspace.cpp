@@ -88,8 +88,14 @@ ModelWorkspace::ModelWorkspace(const Model& model)
 }
 void ModelWorkspace::setQ(const Eigen::Ref<const Eigen::VectorXd>& q) {
   checkSize("q", model_.nq(), q.size());
-  SimTK::Vector& Q = state_.updQ();
-  for (int i = 0; i < q.size(); ++i) Q[i] = q[i];
+  // updQ() invalidates the Position stage even for equal values: write only on change.
+  const SimTK::Vector& Q0 = state_.getQ();
+  bool changed = false;
+  for (int i = 0; i < q.size() && !changed; ++i) changed = Q0[i] != q[i];
+  if (changed) {
+    SimTK::Vector& Q = state_.updQ();
+    for (int i = 0; i < q.size(); ++i) Q[i] = q[i];
+  }
   system_.realize(state_, SimTK::Stage::Position);
 }
 
