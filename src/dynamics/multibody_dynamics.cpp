@@ -139,7 +139,9 @@ void MultibodyDynamics::calcContactAcceleration(const ContactPoint& c,
   S.topLeftCorner(m, m).noalias() = G * MinvGT;
   Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
   rhs.head(m) = -(G * qddot + s_->bias.head(m));
-  Eigen::LDLT<Eigen::MatrixXd> ldlt(S.topLeftCorner(m, m));
+  // At most 3 x 3: a fixed-capacity matrix keeps the hot path free of heap allocations.
+  using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3>;
+  Eigen::LDLT<Small> ldlt(Small(S.topLeftCorner(m, m)));
   if (ldlt.info() != Eigen::Success)
     throw NumericalError("contact KKT system of " + c.name + " is singular");
   lambda = ldlt.solve(rhs.head(m));
