@@ -169,6 +169,30 @@ void runLimits(const LimitsOptions& o, const GlobalOptions& global) {
   j["fitted_file"] = set.fitFile() ? nlohmann::json(set.fitFile()->string()) : nlohmann::json();
   for (const auto& m : set.muscles())
     if (k < 0 || m.dof() == o.dof) j["muscles"].push_back(muscleJson(m));
+  // Where the limits keep the joint from relaxing (a passive curve beats the opposing
+  // muscle): a motion through such a range must carry that torque, a common reason for an
+  // infeasible prediction with unfitted limits.
+  std::vector<std::string> restWarnings;
+  j["rest_excluded_ranges"] = nlohmann::json::array();
+  for (int i = 0; i < limits.size(); ++i) {
+    if (k >= 0 && i != k) continue;
+    const auto& dof = model.dofs()[limits.qIndex()[i]];
+    for (const auto& r : limits.restExcludedRanges(i, dof.lower, dof.upper)) {
+      j["rest_excluded_ranges"].push_back({{"dof", dof.name},
+                                           {"q_from_rad", r.qFrom},
+                                           {"q_to_rad", r.qTo},
+                                           {"forced_sign", r.forcedSign},
+                                           {"worst_torque_Nm", r.worstTorque}});
+      char line[320];
+      std::snprintf(line, sizeof line,
+                    "%s: at rest tau_%s %s 0 for q in [%.3f, %.3f] rad (%.0f..%.0f deg, up to "
+                    "%.1f N m): a passive curve outweighs the opposing muscle there",
+                    dof.name.c_str(), r.forcedSign > 0 ? "min" : "max",
+                    r.forcedSign > 0 ? ">" : "<", r.qFrom, r.qTo, r.qFrom * kDeg, r.qTo * kDeg,
+                    r.worstTorque);
+      restWarnings.push_back(line);
+    }
+  }
 
   const fs::path outDir = o.out.empty() ? global.root / "results" / "limits" /
                                               (subject.name + "_" + toString(model.variant()))
@@ -248,6 +272,11 @@ void runLimits(const LimitsOptions& o, const GlobalOptions& global) {
     if (o.q || o.qdot)
       std::printf("\nat q = %g rad, qdot = %g rad/s: tau_min = %.4f N m, tau_max = %.4f N m\n",
                   o.q.value_or(0.0), o.qdot.value_or(0.0), tmin, tmax);
+  }
+  if (!restWarnings.empty()) {
+    std::printf("\nwhere the joint cannot relax (zero torque outside the limits at qdot = 0)%s:\n",
+                set.fitFile() ? "" : "; fit-muscles to a motion moves these");
+    for (const auto& w : restWarnings) std::printf("  %s\n", w.c_str());
   }
   if (!o.noPlot) {
     if (!figure.empty())

@@ -37,6 +37,46 @@ std::pair<double, double> TorqueLimits::bounds(int k, double q, double qdot) con
   return {n.tau + p.passive, p.tau + n.passive};
 }
 
+std::vector<RestExcludedRange> TorqueLimits::restExcludedRanges(int k, double qLower, double qUpper,
+                                                                int samples) const {
+  LONGJUMP_ASSERT(k >= 0 && k < size() && samples >= 2 && qLower < qUpper,
+                  "TorqueLimits::restExcludedRanges arguments");
+  // sign > 0: tau_min > 0; sign < 0: tau_max < 0; 0: zero torque admissible.
+  auto forced = [&](double q) {
+    const auto [lo, hi] = bounds(k, q, 0.0);
+    return lo > 0 ? 1 : (hi < 0 ? -1 : 0);
+  };
+  // The boundary between a and b (forced(a) != forced(b)), where one bound crosses zero.
+  auto refine = [&](double a, double b) {
+    const int fa = forced(a);
+    while (b - a > 1e-9) {
+      const double m = 0.5 * (a + b);
+      (forced(m) == fa ? a : b) = m;
+    }
+    return 0.5 * (a + b);
+  };
+  std::vector<RestExcludedRange> out;
+  double prevQ = qLower;
+  int prev = forced(qLower);
+  if (prev != 0) out.push_back({qLower, qUpper, prev, 0.0});
+  for (int i = 1; i <= samples; ++i) {
+    const double q = qLower + (qUpper - qLower) * i / samples;
+    const int f = forced(q);
+    if (f != prev) {
+      const double edge = refine(prevQ, q);
+      if (prev != 0) out.back().qTo = edge;
+      if (f != 0) out.push_back({edge, qUpper, f, 0.0});
+    }
+    if (f != 0) {
+      const auto [lo, hi] = bounds(k, q, 0.0);
+      out.back().worstTorque = std::max(out.back().worstTorque, f > 0 ? lo : -hi);
+    }
+    prev = f;
+    prevQ = q;
+  }
+  return out;
+}
+
 void TorqueLimits::calc(const Eigen::Ref<const Eigen::VectorXd>& q,
                         const Eigen::Ref<const Eigen::VectorXd>& qdot,
                         Eigen::Ref<Eigen::VectorXd> tauMin,

@@ -19,6 +19,17 @@
 
 namespace longjump::muscle {
 
+/// An angle range of one coordinate where, at rest (qdot = 0), zero net torque lies outside
+/// [tau_min, tau_max]: a passive curve there outweighs the opposing muscle's active maximum,
+/// so the joint cannot relax and any motion through it must carry a torque of that sign.
+struct RestExcludedRange {
+  double qFrom = 0, qTo = 0;  ///< rad, qFrom < qTo
+  /// +1: tau_min > 0 (the net torque is forced positive), -1: tau_max < 0 (forced negative).
+  int forcedSign = 0;
+  /// The largest |bound| in the range that keeps zero out (N m): how far from relaxed.
+  double worstTorque = 0;
+};
+
 class TorqueLimits {
  public:
   TorqueLimits() = default;
@@ -49,6 +60,12 @@ class TorqueLimits {
 
   /// One coordinate: (tau_min, tau_max) at (q, qdot) of that coordinate.
   std::pair<double, double> bounds(int k, double q, double qdot) const;
+
+  /// The ranges inside [qLower, qUpper] where coordinate k cannot be at rest with zero net
+  /// torque (see RestExcludedRange), found on `samples` equally spaced angles and their
+  /// ends refined by bisection to 1e-9 rad. Empty when zero torque is admissible throughout.
+  std::vector<RestExcludedRange> restExcludedRanges(int k, double qLower, double qUpper,
+                                                    int samples = 400) const;
 
  private:
   std::vector<int> qIndex_;

@@ -17,6 +17,7 @@
 #include "io/export.hpp"
 #include "io/forceplate.hpp"
 #include "io/opensim.hpp"
+#include "support/errors.hpp"
 
 using namespace longjump;
 namespace fs = std::filesystem;
@@ -36,14 +37,7 @@ std::vector<std::uint8_t> bytesOf(const fs::path& p) {
   return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in), {});
 }
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
+using longjump::test::errorOf;
 
 double maxAbsFinite(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   double m = 0;

@@ -18,6 +18,7 @@
 #include "io/opensim.hpp"
 #include "io/reference.hpp"
 #include "model/workspace.hpp"
+#include "support/errors.hpp"
 
 using namespace longjump;
 namespace fs = std::filesystem;
@@ -32,14 +33,7 @@ fs::path scratch(const std::string& name) {
   return d / name;
 }
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
+using longjump::test::errorOf;
 
 // A running-like motion of the nonamputee model: forward at 4 m/s, joints swinging inside
 // their bounds; thoracic and neck (not observable with the sprint's markers) stay at 0.

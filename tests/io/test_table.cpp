@@ -9,19 +9,13 @@
 
 #include "common/error.hpp"
 #include "io/table.hpp"
+#include "support/errors.hpp"
 
 using namespace longjump;
 namespace fs = std::filesystem;
 
 namespace {
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
+using longjump::test::errorOf;
 bool contains(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;
 }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +14,7 @@
 #include "common/error.hpp"
 #include "fixtures.hpp"
 #include "muscle/torque_limits.hpp"
+#include "support/errors.hpp"
 
 using namespace longjump;
 using namespace longjump::muscle;
@@ -23,14 +25,7 @@ namespace {
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 const double kH = std::cbrt(kEps);  // central-difference step per unit of scale
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
+using longjump::test::errorOf;
 
 // Central differences of f at x with step h = eps^(1/3) s: the truncation error is about
 // h^2 |f'''| / 6 = eps^(2/3) s^2 |f'''| / 6, the round-off about eps |f| / h. The muscles'
@@ -184,6 +179,76 @@ TEST(DefaultMuscles, EveryActuatedCoordinateOfBothModelsHasALimit) {
         if (d.passive_spring) {
           EXPECT_FALSE(set.hasCoordinate(d.name)) << d.name;
         }
+    }
+}
+
+// Where zero net torque is outside [tau_min, tau_max] at rest, the ranges' ends are where a
+// bound crosses zero, and every angle outside the ranges admits zero torque.
+TEST(RestExcludedRanges, EdgesAreZeroCrossingsOfABoundAndTheRestAdmitsZero) {
+  int interiorEdges = 0;
+  for (const char* name : {"nonamputee", "amputee"})
+    for (Variant v : {Variant::ThreeD, Variant::TwoDPlus}) {
+      const Model& m = model(name, v);
+      const TorqueLimits limits(MuscleSet::forModel(m, root(), false), m);
+      for (int k = 0; k < limits.size(); ++k) {
+        const auto& d = m.dofs()[limits.qIndex()[k]];
+        const auto ranges = limits.restExcludedRanges(k, d.lower, d.upper);
+        auto admitsZero = [&](double q) {
+          const auto [lo, hi] = limits.bounds(k, q, 0.0);
+          return lo <= 0 && hi >= 0;
+        };
+        auto inside = [&](double q) {
+          for (const auto& r : ranges)
+            if (q >= r.qFrom && q <= r.qTo) return true;
+          return false;
+        };
+        for (double q = d.lower; q <= d.upper; q += 0.003)
+          if (!inside(q)) {
+            EXPECT_TRUE(admitsZero(q)) << d.name << " at " << q;
+          }
+        for (const auto& r : ranges) {
+          ASSERT_LT(r.qFrom, r.qTo) << d.name;
+          EXPECT_GT(r.worstTorque, 0) << d.name;
+          for (double edge : {r.qFrom, r.qTo}) {
+            if (edge == d.lower || edge == d.upper) continue;
+            ++interiorEdges;
+            const auto [lo, hi] = limits.bounds(k, edge, 0.0);
+            const double crossing = r.forcedSign > 0 ? lo : hi;
+            EXPECT_LT(std::abs(crossing), 1e-6 * (1 + limits.positiveMuscle(k).isometricTorque()))
+                << d.name << " edge " << edge;
+            const double into = edge == r.qFrom ? 1e-5 : -1e-5;
+            EXPECT_FALSE(admitsZero(edge + into)) << d.name << " inside edge " << edge;
+            EXPECT_TRUE(admitsZero(edge - into)) << d.name << " outside edge " << edge;
+          }
+        }
+      }
+    }
+  EXPECT_GT(interiorEdges, 0);
+}
+
+// The known gap of the defaults (docs/muscle.md): Anderson's passive hip extension curve,
+// measured with the knee straight, forces a negative hip torque beyond about 55 deg of
+// flexion. This test fails when that changes, so the docs and the note stay true.
+TEST(RestExcludedRanges, DefaultHipFlexionIsForcedNegativeBeyondAbout55Degrees) {
+  const Model& m = model("nonamputee", Variant::TwoDPlus);
+  const TorqueLimits limits(MuscleSet::forModel(m, root(), false), m);
+  const int k = static_cast<int>(
+      std::find(limits.coordinates().begin(), limits.coordinates().end(), "hip_r_flexion") -
+      limits.coordinates().begin());
+  ASSERT_LT(k, limits.size());
+  const auto& d = m.dofs()[limits.qIndex()[k]];
+  const auto ranges = limits.restExcludedRanges(k, d.lower, d.upper);
+  const auto flexed = std::find_if(ranges.begin(), ranges.end(),
+                                   [](const RestExcludedRange& r) { return r.forcedSign < 0; });
+  ASSERT_NE(flexed, ranges.end());
+  EXPECT_GT(flexed->qFrom * 180 / M_PI, 50.0);
+  EXPECT_LT(flexed->qFrom * 180 / M_PI, 60.0);
+  EXPECT_EQ(flexed->qTo, d.upper);
+  // Hyperextension the other way round: the flexors' passive curve (tau_min > 0) near the
+  // lower end of the range only.
+  for (const auto& r : ranges)
+    if (r.forcedSign > 0) {
+      EXPECT_LT(r.qTo, 0.0);
     }
 }
 

@@ -545,7 +545,7 @@ int IntervalIntegrator::quadRhs(double s, const double* y, double* qdot) {
 }
 
 void IntervalIntegrator::ensureQuadJacobian(double s, const double* y) {
-  const int nx = setup_.nx, nu = setup_.nu, np = setup_.np;
+  const int nx = setup_.nx, np = setup_.np;
   if (quadJacValid_ && s == quadJacS_ && std::memcmp(quadJacY_.data(), y, sizeof(double) * nx) == 0)
     return;
   currentInputs(s, y);
@@ -562,41 +562,38 @@ void IntervalIntegrator::ensureQuadJacobian(double s, const double* y) {
     lu_[l].setZero();
     lp_[l].setZero();
     if (!L.calcJacobian(ws, at, x_, u_, p, lx_[l], lu_[l], lp_[l])) {
-      Eigen::VectorXd xp = x_, up = u_, pp = p;
-      for (int j = 0; j < nx; ++j) {
-        const double d =
-            kCbrtEps * std::max(std::abs(x_[j]), setup_.xScale.size() ? setup_.xScale[j] : 1.0);
-        xp[j] = x_[j] + d;
-        L.calc(ws, at, xp, u_, p, out);
-        xp[j] = x_[j] - d;
-        L.calc(ws, at, xp, u_, p, out2);
-        xp[j] = x_[j];
-        lx_[l](0, j) = (out[0] - out2[0]) / (2 * d);
-      }
-      for (int j = 0; j < nu; ++j) {
-        const double d =
-            kCbrtEps * std::max(std::abs(u_[j]), setup_.uScale.size() ? setup_.uScale[j] : 1.0);
-        up[j] = u_[j] + d;
-        L.calc(ws, at, x_, up, p, out);
-        up[j] = u_[j] - d;
-        L.calc(ws, at, x_, up, p, out2);
-        up[j] = u_[j];
-        lu_[l](0, j) = (out[0] - out2[0]) / (2 * d);
-      }
-      for (int j = 0; j < np; ++j) {
-        bool needed = false;
+      // Central differences along one argument (x, u or p), steps relative to its typical
+      // values; `call` evaluates the integrand with that argument replaced.
+      auto centralRow = [&](const Eigen::VectorXd& v, const Eigen::VectorXd& scale,
+                            Eigen::MatrixXd& row, auto&& wanted, auto&& call) {
+        Eigen::VectorXd vp = v;
+        for (int j = 0; j < v.size(); ++j) {
+          if (!wanted(j)) continue;
+          const double d = kCbrtEps * std::max(std::abs(v[j]), scale.size() ? scale[j] : 1.0);
+          vp[j] = v[j] + d;
+          call(vp, out);
+          vp[j] = v[j] - d;
+          call(vp, out2);
+          vp[j] = v[j];
+          row(0, j) = (out[0] - out2[0]) / (2 * d);
+        }
+      };
+      auto all = [](int) { return true; };
+      centralRow(x_, setup_.xScale, lx_[l], all, [&](const Eigen::VectorXd& v, Eigen::VectorXd& o) {
+        L.calc(ws, at, v, u_, p, o);
+      });
+      centralRow(u_, setup_.uScale, lu_[l], all, [&](const Eigen::VectorXd& v, Eigen::VectorXd& o) {
+        L.calc(ws, at, x_, v, p, o);
+      });
+      // Only the parameters this interval's sensitivities carry.
+      auto sensitive = [&](int j) {
         for (int th : plist_)
-          if (th == setup_.thetaP() + j) needed = true;
-        if (!needed) continue;
-        const double d =
-            kCbrtEps * std::max(std::abs(p[j]), setup_.pScale.size() ? setup_.pScale[j] : 1.0);
-        pp[j] = p[j] + d;
-        L.calc(ws, at, x_, u_, pp, out);
-        pp[j] = p[j] - d;
-        L.calc(ws, at, x_, u_, pp, out2);
-        pp[j] = p[j];
-        lp_[l](0, j) = (out[0] - out2[0]) / (2 * d);
-      }
+          if (th == setup_.thetaP() + j) return true;
+        return false;
+      };
+      centralRow(
+          p, setup_.pScale, lp_[l], sensitive,
+          [&](const Eigen::VectorXd& v, Eigen::VectorXd& o) { L.calc(ws, at, x_, u_, v, o); });
     }
     lt_[l] = 0.0;
     if (L.dependsOnTime()) {
