@@ -202,6 +202,40 @@ void MultibodyDynamics::kktResidual(const ContactPoint* c,
   r2.noalias() = s_->G.topRows(m) * qddot + s_->bias.head(m);
 }
 
+void MultibodyDynamics::calcInverseDynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                            const Eigen::Ref<const Eigen::VectorXd>& qdot,
+                                            const Eigen::Ref<const Eigen::VectorXd>& qddot,
+                                            const std::vector<ExternalLoad>& loads,
+                                            Eigen::Ref<Eigen::VectorXd> generalizedForce) {
+  checkSize("qddot", nq_, qddot.size());
+  checkSize("generalized force", nq_, generalizedForce.size());
+  ws_->setState(q, qdot);
+  ws_->system().realize(ws_->state(), SimTK::Stage::Velocity);
+  const Eigen::VectorXd noTorque = Eigen::VectorXd::Zero(nact_);
+  calcGeneralizedForce(q, qdot, noTorque, s_->force);  // the RSP's passive torque only
+  toSimTK(s_->force, s_->mobilityForce);
+  toSimTK(qddot, s_->udot);
+  const auto& matter = ws_->matter();
+  SimTK::Vector_<SimTK::SpatialVec> bodyForces = ws_->gravity().getBodyForces(ws_->state());
+  for (const ExternalLoad& load : loads) {
+    LONGJUMP_ASSERT(load.segment >= 0 && load.segment < static_cast<int>(model().segments().size()),
+                    "ExternalLoad segment index");
+    const SimTK::MobilizedBody& body = matter.getMobilizedBody(ws_->bodyIndex(load.segment));
+    const SimTK::Vec3 station = body.findStationAtGroundPoint(
+        ws_->state(), SimTK::Vec3(load.point.x(), load.point.y(), load.point.z()));
+    matter.addInStationForce(ws_->state(), body.getMobilizedBodyIndex(), station,
+                             SimTK::Vec3(load.force.x(), load.force.y(), load.force.z()),
+                             bodyForces);
+    matter.addInBodyTorque(ws_->state(), body.getMobilizedBodyIndex(),
+                           SimTK::Vec3(load.torque.x(), load.torque.y(), load.torque.z()),
+                           bodyForces);
+  }
+  // Simbody's residual M udot + N - f_applied is the force still needed to make udot.
+  matter.calcResidualForceIgnoringConstraints(ws_->state(), s_->mobilityForce, bodyForces,
+                                              s_->udot, s_->minvV);
+  toEigen(s_->minvV, generalizedForce);
+}
+
 void MultibodyDynamics::calcAccelerationJacobian(const ContactPoint* c,
                                                  const Eigen::Ref<const Eigen::VectorXd>& q0,
                                                  const Eigen::Ref<const Eigen::VectorXd>& qd0,

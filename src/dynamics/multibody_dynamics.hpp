@@ -33,6 +33,16 @@ struct ContactPoint {
   int size() const { return static_cast<int>(axes.size()); }
 };
 
+/// A load on one segment in world coordinates: a force applied at a world point (e.g. a
+/// measured ground reaction at its centre of pressure) plus a free couple (the plate's free
+/// moment). Units N, m, N m.
+struct ExternalLoad {
+  int segment = -1;  ///< Model segment index
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();
+  Eigen::Vector3d torque = Eigen::Vector3d::Zero();
+};
+
 /// Per-thread evaluator of the phase dynamics (owns its Simbody system via a workspace).
 class MultibodyDynamics {
  public:
@@ -90,6 +100,18 @@ class MultibodyDynamics {
                                 Eigen::Ref<Eigen::VectorXd> qddot, Eigen::Ref<Eigen::MatrixXd> dq,
                                 Eigen::Ref<Eigen::MatrixXd> dqdot, Eigen::Ref<Eigen::MatrixXd> dtau,
                                 bool central = false);
+
+  /// Inverse dynamics (recursive Newton-Euler): the generalized force that, with gravity,
+  /// the passive RSP ankle and the external loads, produces qddot at (q, qdot):
+  ///   f = M qddot + N(q, qdot) - f_RSP - sum_i J_i^T [torque_i; force_i].
+  /// At actuated coordinates f is the joint torque; at the floating base it is the residual
+  /// load (zero when the loads and the motion agree: Newton-Euler of the whole body), at
+  /// the RSP ankle the torque its spring-damper misses. Size nq.
+  void calcInverseDynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
+                           const Eigen::Ref<const Eigen::VectorXd>& qdot,
+                           const Eigen::Ref<const Eigen::VectorXd>& qddot,
+                           const std::vector<ExternalLoad>& loads,
+                           Eigen::Ref<Eigen::VectorXd> generalizedForce);
 
   /// Touchdown impact map: given q and the velocity before impact, the velocity after
   /// (contact point at rest along the axes) and the impulse the ground exerts on the athlete
