@@ -1,1 +1,1 @@
-longjump_add_layer(analysis SOURCES layer.cpp DEPS longjump_experiments)
+longjump_add_layer(analysis SOURCES inverse_dynamics.cpp DEPS longjump_experiments longjump_io longjump_dynamics)

@@ -12,13 +12,15 @@ struct GlobalOptions {
   std::filesystem::path root;  ///< project root (subjects/, experiments/, musclemodels/)
 };
 
-void addModelCommand(CLI::App& app, const GlobalOptions& global);     // cmd_model.cpp
-void addSimulateCommand(CLI::App& app, const GlobalOptions& global);  // cmd_simulate.cpp
-void addExampleCommand(CLI::App& app, const GlobalOptions& global);   // cmd_example.cpp
-void addLimitsCommands(CLI::App& app, const GlobalOptions& global);   // cmd_limits.cpp
-void addMotionCaptureCommands(CLI::App& app, const GlobalOptions& global);  // cmd_c3d.cpp
+void addModelCommand(CLI::App& app, const GlobalOptions& global);            // cmd_model.cpp
+void addSimulateCommand(CLI::App& app, const GlobalOptions& global);         // cmd_simulate.cpp
+void addExampleCommand(CLI::App& app, const GlobalOptions& global);          // cmd_example.cpp
+void addLimitsCommands(CLI::App& app, const GlobalOptions& global);          // cmd_limits.cpp
+void addMotionCaptureCommands(CLI::App& app, const GlobalOptions& global);   // cmd_c3d.cpp
+void addInverseDynamicsCommand(CLI::App& app, const GlobalOptions& global);  // cmd_id.cpp
 /// `bench` is one parent command; each layer adds its own benchmark under it.
-void addBenchDynamicsCommand(CLI::App& bench, const GlobalOptions& global);  // cmd_bench_dynamics.cpp
-void addBenchOcpCommand(CLI::App& bench, const GlobalOptions& global);       // cmd_bench_ocp.cpp
+void addBenchDynamicsCommand(CLI::App& bench,
+                             const GlobalOptions& global);              // cmd_bench_dynamics.cpp
+void addBenchOcpCommand(CLI::App& bench, const GlobalOptions& global);  // cmd_bench_ocp.cpp
 
 }  // namespace longjump::app

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   app::addExampleCommand(app, global);
   app::addLimitsCommands(app, global);
   app::addMotionCaptureCommands(app, global);
+  app::addInverseDynamicsCommand(app, global);
   CLI::App* bench = app.add_subcommand("bench", "benchmarks of the engine's hot paths");
   bench->require_subcommand(1);
   app::addBenchDynamicsCommand(*bench, global);

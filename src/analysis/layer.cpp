@@ -1,1 +1,0 @@
-// Placeholder translation unit so the layer library exists before its code lands.

@@ -1,0 +1,1 @@
+longjump_add_test(test_analysis SOURCES test_inverse_dynamics_motion.cpp LIBS longjump_analysis)
