@@ -77,6 +77,7 @@ InverseDynamicsResult inverseDynamicsOfMotion(const Model& model, const Table& m
   r.q = q;
   r.qdot = spline.evaluate(r.time, 1);
   r.qddot = spline.evaluate(r.time, 2);
+  const Eigen::VectorXd allTimes = r.time;  // the loads are filtered on every frame
 
   // Loads on the motion's frames: force and moment about the world origin, filtered alike.
   struct FrameLoads {
@@ -90,7 +91,7 @@ InverseDynamicsResult inverseDynamicsOfMotion(const Model& model, const Table& m
     Eigen::MatrixXd samples(load.time.size(), 7);
     samples << load.force, load.cop, load.freeMoment;
     for (int i = 0; i < n; ++i) {
-      const Eigen::RowVectorXd s = sampleOrZero(load.time, samples, r.time[i]);
+      const Eigen::RowVectorXd s = sampleOrZero(load.time, samples, allTimes[i]);
       const Eigen::Vector3d f = s.segment<3>(0).transpose(), p = s.segment<3>(3).transpose();
       fl.wrench.row(i).head<3>() = f.transpose();
       fl.wrench.row(i).tail<3>() = (p.cross(f) + Eigen::Vector3d(0, 0, s[6])).transpose();
@@ -101,11 +102,34 @@ InverseDynamicsResult inverseDynamicsOfMotion(const Model& model, const Table& m
     frameLoads.push_back(std::move(fl));
   }
 
+  // The window: frames kept after filtering and differentiation over the whole motion.
+  std::vector<int> keep;
+  for (int i = 0; i < n; ++i)
+    if (allTimes[i] >= options.t_from && allTimes[i] <= options.t_to) keep.push_back(i);
+  if (keep.empty())
+    throw InputError(source, "time",
+                     "no frame in the window " + std::to_string(options.t_from) + " to " +
+                         std::to_string(options.t_to) + " s");
+  if (static_cast<int>(keep.size()) < n) {
+    auto rows = [&](const Eigen::MatrixXd& a) {
+      Eigen::MatrixXd b(keep.size(), a.cols());
+      for (size_t k = 0; k < keep.size(); ++k) b.row(k) = a.row(keep[k]);
+      return b;
+    };
+    r.q = rows(r.q);
+    r.qdot = rows(r.qdot);
+    r.qddot = rows(r.qddot);
+    r.time = rows(allTimes);
+    r.load_force = rows(r.load_force);
+    for (auto& fl : frameLoads) fl.wrench = rows(fl.wrench);
+  }
+  const int kept = static_cast<int>(keep.size());
+
   MultibodyDynamics dyn(model);
-  r.generalized_force.resize(n, nq);
+  r.generalized_force.resize(kept, nq);
   std::vector<ExternalLoad> applied(frameLoads.size());
   Eigen::VectorXd f(nq);
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i < kept; ++i) {
     for (size_t l = 0; l < frameLoads.size(); ++l) {
       applied[l].segment = frameLoads[l].segment;
       applied[l].point.setZero();  // the moment is about the origin

@@ -12,6 +12,7 @@
 // so the centre of pressure (undefined near the contact's ends) is never filtered.
 #include <Eigen/Core>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,10 @@ MeasuredLoad readMeasuredLoad(const std::filesystem::path& file, const std::stri
 struct InverseDynamicsOptions {
   /// Cutoff of the zero-lag Butterworth low-pass of q and of the loads, Hz (0: none).
   double cutoff_hz = 12.0;
+  /// Frames kept in the result (s, the motion's clock). The filter and the splines run over
+  /// the whole motion first, so the window's ends carry no filter transients.
+  double t_from = -std::numeric_limits<double>::infinity();
+  double t_to = std::numeric_limits<double>::infinity();
 };
 
 struct InverseDynamicsResult {

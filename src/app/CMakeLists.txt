@@ -1,6 +1,7 @@
 # The CLI. Each subcommand is one cmd_*.cpp; they are listed, not globbed.
 add_executable(longjump
   main.cpp
+  cli_util.cpp
   cmd_model.cpp
   cmd_simulate.cpp
   cmd_example.cpp

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "app/cli_util.hpp"
 #include "app/commands.hpp"
 #include "common/error.hpp"
 #include "common/paths.hpp"
@@ -153,12 +154,6 @@ void exportTo(const c3d::File& f, const std::vector<c3d::ForcePlateData>& plates
   }
 }
 
-std::string shellQuote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
 void addIkCommand(CLI::App& app, const GlobalOptions& global) {
   struct Options {
     std::string recording, subject, variant = "3d", markers, static_trial, output, time, labels;
@@ -220,16 +215,7 @@ void addIkCommand(CLI::App& app, const GlobalOptions& global) {
     ro.recording_options.plates.lowpass_cutoff_hz = opt->grf_lowpass_hz;
     ro.recording_options.allow_truncated = opt->allow_truncated;
     auto window = [](const std::string& text, const char* option, double& first, double& last) {
-      if (text.empty()) return;
-      const auto colon = text.find(':');
-      auto a = parseNumber(text.substr(0, colon));
-      std::optional<double> b;
-      if (colon != std::string::npos) b = parseNumber(text.substr(colon + 1));
-      if (!a || !b || !(*b > *a))
-        throw InputError("", option,
-                         "expected FIRST:LAST in seconds with LAST > FIRST, got '" + text + "'");
-      first = *a;
-      last = *b;
+      if (!text.empty()) std::tie(first, last) = parseTimeWindow(text, option);
     };
     window(opt->time, "--time", ro.first_time_s, ro.last_time_s);
     window(opt->static_time, "--static-time", ro.static_first_s, ro.static_last_s);

@@ -1,7 +1,7 @@
 // `longjump id MOTION.csv --subject S [--variant auto|3d|2d+] [--grf FILE:SEGMENT]...
-// [--cutoff-hz 12] [-o OUT.csv] [--json]`: inverse dynamics of a recorded motion (an IK
-// result) with its measured ground reactions: joint torques for `fit-muscles`, and the
-// residual loads at the floating base as the check of how well motion and forces agree.
+// [--cutoff-hz 12] [--time A:B] [-o OUT.csv] [--no-plot] [--json]`: inverse dynamics of a recorded
+// motion (an IK result) with its measured ground reactions: joint torques for `fit-muscles`, and
+// the residual loads at the floating base as the check of how well motion and forces agree.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/inverse_dynamics.hpp"
+#include "app/cli_util.hpp"
 #include "app/commands.hpp"
 #include "common/error.hpp"
 #include "common/paths.hpp"
@@ -22,10 +23,10 @@ namespace fs = std::filesystem;
 namespace {
 
 struct IdOptions {
-  std::string motion, subject, variant = "auto", output;
+  std::string motion, subject, variant = "auto", output, time;
   std::vector<std::string> grf;
   double cutoffHz = 12.0;
-  bool json = false;
+  bool json = false, noPlot = false;
 };
 
 /// "FILE:SEGMENT" (the last colon splits, so paths may hold colons).
@@ -63,6 +64,7 @@ void runId(const IdOptions& o, const GlobalOptions& global) {
   }
   analysis::InverseDynamicsOptions opt;
   opt.cutoff_hz = o.cutoffHz;
+  if (!o.time.empty()) std::tie(opt.t_from, opt.t_to) = parseTimeWindow(o.time, "--time");
   const auto r = analysis::inverseDynamicsOfMotion(model, motion, loads, opt, o.motion);
 
   const fs::path out = o.output.empty() ? fs::path(o.motion).parent_path() /
@@ -80,6 +82,15 @@ void runId(const IdOptions& o, const GlobalOptions& global) {
     f << analysis::toMotionTable(r).toCsv();
   }
 
+  std::string plotNote;
+  fs::path figure;
+  if (!o.noPlot) {
+    figure = out.parent_path() / (out.stem().string() + ".png");
+    bool drawn = false;
+    plotNote = runPlot(global.root, "plot_id.py", {out.string(), "-o", figure.string()}, &drawn);
+    if (!drawn) figure.clear();
+  }
+
   // Summary: residuals relative to body weight (the usual quality measure of an inverse
   // dynamics), the torque peaks.
   const double weight = model.totalMass() * 9.81;
@@ -91,6 +102,7 @@ void runId(const IdOptions& o, const GlobalOptions& global) {
   j["time_s"] = {r.time[0], r.time[r.time.size() - 1]};
   j["cutoff_hz"] = o.cutoffHz;
   j["output"] = out.string();
+  j["figure"] = figure.empty() ? nlohmann::json() : nlohmann::json(figure.string());
   j["body_weight_N"] = weight;
   for (const auto& l : loads)
     j["loads"].push_back({{"file", l.source},
@@ -115,6 +127,7 @@ void runId(const IdOptions& o, const GlobalOptions& global) {
   }
   if (o.json) {
     std::cout << j.dump(2) << "\n";
+    if (!plotNote.empty()) std::cerr << plotNote << "\n";
     return;
   }
   std::printf("inverse dynamics of %s (%s): %d frames, %.3f-%.3f s, cutoff %g Hz\n",
@@ -135,6 +148,10 @@ void runId(const IdOptions& o, const GlobalOptions& global) {
                 e["at_time_s"].get<double>(), e["rms_Nm"].get<double>());
   std::printf("\nwritten: %s (columns time, q, _qdot, _qddot, _tau, residual_, grf_)\n",
               out.string().c_str());
+  if (!figure.empty())
+    std::printf("figure: %s\n", figure.string().c_str());
+  else if (!plotNote.empty())
+    std::printf("%s\n", plotNote.c_str());
 }
 
 }  // namespace
@@ -154,7 +171,10 @@ void addInverseDynamicsCommand(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--cutoff-hz", o->cutoffHz,
                   "zero-lag Butterworth low-pass of q and of the loads, Hz (0: none)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--time", o->time,
+                  "keep frames in FIRST:LAST seconds (filtering runs over the whole motion)");
   cmd->add_option("-o,--output", o->output, "output CSV (default MOTION_id.csv beside the motion)");
+  cmd->add_flag("--no-plot", o->noPlot, "do not draw the figure (OUT.png beside the CSV)");
   cmd->add_flag("--json", o->json, "print the summary as one JSON object");
   cmd->callback([o, &global] { runId(*o, global); });
 }

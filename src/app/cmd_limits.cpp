@@ -15,6 +15,7 @@
 #include <optional>
 #include <set>
 
+#include "app/cli_util.hpp"
 #include "app/commands.hpp"
 #include "common/error.hpp"
 #include "common/paths.hpp"
@@ -67,37 +68,6 @@ nlohmann::json muscleJson(const TorqueMuscle& m) {
                       {"fit_parameters", paramsJson(m.fitParameters())}};
   if (!m.provenance().fit.empty()) j["fit"] = m.provenance().fit;
   return j;
-}
-
-std::string shellQuote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    if (c == '\'')
-      out += "'\\''";
-    else
-      out += c;
-  }
-  return out + "'";
-}
-
-/// Runs scripts/<script> with Debian's python3 when both exist; returns a note for the user.
-std::string runPlot(const fs::path& root, const std::string& script,
-                    const std::vector<std::string>& args, bool* drawn) {
-  *drawn = false;
-  // The scripts belong to the code: from the source tree the binary was built from, else
-  // from --root.
-  const fs::path py = "/usr/bin/python3";
-  fs::path file = defaultProjectRoot() / "scripts" / script;
-  if (!fs::exists(file)) file = root / "scripts" / script;
-  if (!fs::exists(py)) return "figure not drawn: /usr/bin/python3 not found";
-  if (!fs::exists(file)) return "figure not drawn: " + file.string() + " not found";
-  std::string cmd = shellQuote(py.string()) + " " + shellQuote(file.string());
-  for (const auto& a : args) cmd += " " + shellQuote(a);
-  cmd += " 1>&2";
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0) return "figure not drawn: " + script + " failed (exit " + std::to_string(rc) + ")";
-  *drawn = true;
-  return "";
 }
 
 std::string utcNow() {

@@ -1,0 +1,87 @@
+// `longjump id` end to end on the prepared sprint (references/sprint-ja1): the measured
+// loads and the IK motion must balance on average (whole-body impulse), the output must be
+// a motion `fit-muscles` takes, and bad input must end with one clear message.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "common/paths.hpp"
+#include "io/table.hpp"
+#include "support/cli.hpp"
+
+using namespace longjump;
+using longjump::test::runCli;
+namespace fs = std::filesystem;
+
+namespace {
+fs::path sprint() { return defaultProjectRoot() / "references" / "sprint-ja1"; }
+
+std::string loads() {
+  std::string s;
+  const char* feet[] = {"foot_r", "foot_l", "foot_r", "foot_l"};
+  for (int c = 1; c <= 4; ++c)
+    s += " --grf " + (sprint() / ("contact" + std::to_string(c) + "_grf.csv")).string() + ":" +
+         feet[c - 1];
+  return s;
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::path(LONGJUMP_TEST_BINARY_DIR) / "id_scratch";
+  fs::create_directories(dir);
+  return dir / name;
+}
+}  // namespace
+
+TEST(IdCli, SprintLoadsBalanceTheMotionOnAverageAndFeedTheMuscleFit) {
+  const fs::path out = scratch("sprint_3d_id.csv");
+  // 3.62-4.47 s: every ground contact of the window is on a force plate.
+  auto r = runCli("id " + (sprint() / "sprint_3d.csv").string() +
+                  " --subject sprinter-ja1 --time 3.62:4.47 --no-plot --json -o " + out.string() +
+                  loads());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j["variant"], "3d");
+  EXPECT_EQ(j["loads"].size(), 4u);
+  EXPECT_GT(j["frames"].get<int>(), 200);
+  for (const auto& l : j["loads"]) EXPECT_GT(l["peak_force_N"].get<double>(), 2000);
+
+  const Table t = Table::readCsv(out);
+  for (const char* c :
+       {"hip_r_flexion_tau", "knee_l_tau", "ankle_r_flexion_qddot", "residual_pelvis_tz", "grf_z"})
+    EXPECT_TRUE(t.hasColumn(c)) << c;
+  // Whole-body impulse: over several steps the mean vertical residual m (a_com + g) - F is
+  // the change of vertical momentum over the window, small against the body weight (a
+  // load of the wrong sign or on the wrong scale would put it near 2 body weights).
+  const double weight = j["body_weight_N"].get<double>();
+  EXPECT_LT(std::abs(t.column("residual_pelvis_tz").mean()), 0.05 * weight);
+  EXPECT_NEAR(t.column("grf_z").mean(), weight, 0.15 * weight);
+
+  // The torques are what the per-athlete fit takes.
+  auto fit = runCli("fit-muscles sprinter-ja1 --motion " + out.string() +
+                        " --muscle knee_r_extension --no-plot --json --out " +
+                        scratch("fitted.toml").string() + " --report " + scratch("report").string(),
+                    false);
+  ASSERT_EQ(fit.status, 0) << fit.output;
+  EXPECT_TRUE(fs::exists(scratch("fitted.toml")));
+}
+
+TEST(IdCli, BadInputExitsWithOneClearMessage) {
+  const std::string motion = (sprint() / "sprint_2dplus.csv").string();
+  auto noSegment = runCli("id " + motion + " --subject sprinter-ja1 --no-plot --grf " +
+                              (sprint() / "contact1_grf.csv").string(),
+                          true);
+  EXPECT_EQ(noSegment.status, 2);
+  EXPECT_NE(noSegment.output.find("FILE:SEGMENT"), std::string::npos) << noSegment.output;
+  auto badSegment = runCli("id " + motion + " --subject sprinter-ja1 --no-plot --grf " +
+                               (sprint() / "contact1_grf.csv").string() + ":foot_rr",
+                           true);
+  EXPECT_EQ(badSegment.status, 2);
+  EXPECT_NE(badSegment.output.find("foot_r"), std::string::npos) << badSegment.output;
+  auto window = runCli("id " + motion + " --subject sprinter-ja1 --no-plot --time 9:10", true);
+  EXPECT_EQ(window.status, 2);
+  EXPECT_NE(window.output.find("no frame in the window"), std::string::npos) << window.output;
+  auto missing = runCli("id nosuch.csv --subject sprinter-ja1", true);
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.output.find("no such motion file"), std::string::npos) << missing.output;
+}
