@@ -33,9 +33,9 @@ void checkSize(const char* what, long expected, long got);
 
 }  // namespace longjump
 
-#define LONGJUMP_ASSERT(cond, msg)                                                    \
-  do {                                                                                \
-    if (!(cond))                                                                      \
-      throw std::logic_error(std::string("internal error: ") + (msg) + " [" __FILE__ \
-                             ":" + std::to_string(__LINE__) + "]");                   \
+#define LONGJUMP_ASSERT(cond, msg)                                                         \
+  do {                                                                                     \
+    if (!(cond))                                                                           \
+      throw std::logic_error(std::string("internal error: ") + (msg) + " [" __FILE__ ":" + \
+                             std::to_string(__LINE__) + "]");                              \
   } while (0)

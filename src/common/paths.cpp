@@ -21,8 +21,7 @@ fs::path defaultProjectRoot() { return fs::path(LONGJUMP_SOURCE_DIR); }
 fs::path defaultSharedDataDir() { return fs::path(LONGJUMP_SHARED_DATA_DIR); }
 
 namespace {
-fs::path resolveNamed(const std::string& nameOrPath, const fs::path& folder,
-                      const char* kind) {
+fs::path resolveNamed(const std::string& nameOrPath, const fs::path& folder, const char* kind) {
   fs::path asPath(nameOrPath);
   if (asPath.has_extension() || nameOrPath.find('/') != std::string::npos) {
     if (fs::exists(asPath)) return asPath;

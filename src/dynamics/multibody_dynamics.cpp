@@ -185,7 +185,8 @@ void MultibodyDynamics::kktResidual(const ContactPoint* c,
                                     const Eigen::Ref<const Eigen::VectorXd>& qdot,
                                     const Eigen::Ref<const Eigen::VectorXd>& tau,
                                     const Eigen::VectorXd& qddot, const Eigen::VectorXd& lambda,
-                                    Eigen::Ref<Eigen::VectorXd> r1, Eigen::Ref<Eigen::VectorXd> r2) {
+                                    Eigen::Ref<Eigen::VectorXd> r1,
+                                    Eigen::Ref<Eigen::VectorXd> r2) {
   ws_->setState(q, qdot);
   calcGeneralizedForce(q, qdot, tau, s_->force);
   toSimTK(s_->force, s_->mobilityForce);
@@ -231,19 +232,16 @@ void MultibodyDynamics::calcInverseDynamics(const Eigen::Ref<const Eigen::Vector
                            bodyForces);
   }
   // Simbody's residual M udot + N - f_applied is the force still needed to make udot.
-  matter.calcResidualForceIgnoringConstraints(ws_->state(), s_->mobilityForce, bodyForces,
-                                              s_->udot, s_->minvV);
+  matter.calcResidualForceIgnoringConstraints(ws_->state(), s_->mobilityForce, bodyForces, s_->udot,
+                                              s_->minvV);
   toEigen(s_->minvV, generalizedForce);
 }
 
-void MultibodyDynamics::calcAccelerationJacobian(const ContactPoint* c,
-                                                 const Eigen::Ref<const Eigen::VectorXd>& q0,
-                                                 const Eigen::Ref<const Eigen::VectorXd>& qd0,
-                                                 const Eigen::Ref<const Eigen::VectorXd>& tau,
-                                                 Eigen::Ref<Eigen::VectorXd> qddot,
-                                                 Eigen::Ref<Eigen::MatrixXd> dq,
-                                                 Eigen::Ref<Eigen::MatrixXd> dqdot,
-                                                 Eigen::Ref<Eigen::MatrixXd> dtau, bool central) {
+void MultibodyDynamics::calcAccelerationJacobian(
+    const ContactPoint* c, const Eigen::Ref<const Eigen::VectorXd>& q0,
+    const Eigen::Ref<const Eigen::VectorXd>& qd0, const Eigen::Ref<const Eigen::VectorXd>& tau,
+    Eigen::Ref<Eigen::VectorXd> qddot, Eigen::Ref<Eigen::MatrixXd> dq,
+    Eigen::Ref<Eigen::MatrixXd> dqdot, Eigen::Ref<Eigen::MatrixXd> dtau, bool central) {
   const int n = nq_, m = c ? c->size() : 0;
   LONGJUMP_ASSERT(dq.rows() == n && dq.cols() == n && dqdot.rows() == n && dqdot.cols() == n,
                   "acceleration Jacobian size");

@@ -91,10 +91,9 @@ bool LongJumpPhaseDynamics::calcJacobian(ocp::Workspace& wsBase, double, ocp::Ve
   // d qdot / d qdot = I, d tau/dt / d u = I: the linear parts.
   fx.block(0, n, n, n).setIdentity();
   fu.block(2 * n, 0, na, na).setIdentity();
-  ws.dyn.calcAccelerationJacobian(contact_ ? &*contact_ : nullptr, x.segment(0, n),
-                                  x.segment(n, n), x.segment(2 * n, na), ws.qdd,
-                                  fx.block(n, 0, n, n), fx.block(n, n, n, n),
-                                  fx.block(n, 2 * n, n, na),
+  ws.dyn.calcAccelerationJacobian(contact_ ? &*contact_ : nullptr, x.segment(0, n), x.segment(n, n),
+                                  x.segment(2 * n, na), ws.qdd, fx.block(n, 0, n, n),
+                                  fx.block(n, n, n, n), fx.block(n, 2 * n, n, na),
                                   differences_ == Differences::Central);
   return true;
 }

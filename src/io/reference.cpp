@@ -438,8 +438,8 @@ StaticCalibration calibrateStatic(const Recording& st, const MarkerSet& set,
     const double hi = it->first == "shoulder_height" ? 2.5 : 1.5;  // a height, not a length
     if (it->second < 0.01 || it->second > hi)
       throw InputError(st.source, "segment_lengths_m." + it->first,
-                       "the static trial gives " + fmt(it->second, 4) +
-                           " m, outside 0.01 to " + fmt(hi, 1) + " m: check the landmark markers");
+                       "the static trial gives " + fmt(it->second, 4) + " m, outside 0.01 to " +
+                           fmt(hi, 1) + " m: check the landmark markers");
     ++it;
   }
   if (!(cal.height_m >= 1.0 && cal.height_m <= 2.5))

@@ -17,8 +17,7 @@ TEST(ResolveSubjectFile, FindsByNameAndListsKnownOnesOtherwise) {
     longjump::resolveSubjectFile("bob", root);
     FAIL() << "unknown subject accepted";
   } catch (const longjump::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("expected one of: alice"), std::string::npos)
-        << e.what();
+    EXPECT_NE(std::string(e.what()).find("expected one of: alice"), std::string::npos) << e.what();
   }
   EXPECT_THROW(longjump::resolveSubjectFile("missing/x.toml", root), longjump::InputError);
   fs::remove_all(root);
