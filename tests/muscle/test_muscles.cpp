@@ -227,8 +227,8 @@ TEST(RestExcludedRanges, EdgesAreZeroCrossingsOfABoundAndTheRestAdmitsZero) {
 }
 
 // The known gap of the defaults (docs/muscle.md): Anderson's passive hip extension curve,
-// measured with the knee straight, forces a negative hip torque beyond about 55 deg of
-// flexion. This test fails when that changes, so the docs and the note stay true.
+// one-joint (the hamstrings' knee dependence is not modelled), forces a negative hip torque beyond
+// about 55 deg of flexion. This test fails when that changes, so the docs and the note stay true.
 TEST(RestExcludedRanges, DefaultHipFlexionIsForcedNegativeBeyondAbout55Degrees) {
   const Model& m = model("nonamputee", Variant::TwoDPlus);
   const TorqueLimits limits(MuscleSet::forModel(m, root(), false), m);
