@@ -331,58 +331,41 @@ void IntervalIntegrator::ensureJacobian(double s, const double* y) {
         jacMode_ = 2;
     }
     if (jvp) {
-      for (int j = 1; j < nx; ++j) {
-        zx[j] = 1.0;
-        setup_.dynamics->calcDirectionalDerivative(dynWs_, t, x_, u_, pdyn_, zx, zu, zp,
-                                                   fx_.col(j));
-        zx[j] = 0.0;
-      }
-      for (int j = 0; j < nu; ++j) {
-        zu[j] = 1.0;
-        setup_.dynamics->calcDirectionalDerivative(dynWs_, t, x_, u_, pdyn_, zx, zu, zp,
-                                                   fu_.col(j));
-        zu[j] = 0.0;
-      }
-      for (int j = 0; j < npd; ++j) {
-        zp[j] = 1.0;
-        setup_.dynamics->calcDirectionalDerivative(dynWs_, t, x_, u_, pdyn_, zx, zu, zp,
-                                                   fp_.col(j));
-        zp[j] = 0.0;
-      }
-    } else {
-      evalF(t, x_, u_, base);
-      xp_ = x_;
-      for (int j = 0; j < nx; ++j) {
-        const double typ = setup_.xScale.size() ? setup_.xScale[j] : 1.0;
-        const double d = kSqrtEps * std::max(std::abs(x_[j]), typ);
-        xp_[j] = x_[j] + d;
-        const double dd = xp_[j] - x_[j];
-        evalF(t, xp_, u_, f2_);
-        fx_.col(j) = (f2_ - base) / dd;
-        xp_[j] = x_[j];
-      }
-      up_ = u_;
-      for (int j = 0; j < nu; ++j) {
-        const double typ = setup_.uScale.size() ? setup_.uScale[j] : 1.0;
-        const double d = kSqrtEps * std::max(std::abs(u_[j]), typ);
-        up_[j] = u_[j] + d;
-        const double dd = up_[j] - u_[j];
-        evalF(t, x_, up_, f2_);
-        fu_.col(j) = (f2_ - base) / dd;
-        up_[j] = u_[j];
-      }
-      if (npd > 0) {
-        Eigen::VectorXd psave = pdyn_;
-        for (int j = 0; j < npd; ++j) {
-          const double typ = setup_.pScale.size() ? setup_.pScale[setup_.dynParam[j]] : 1.0;
-          const double d = kSqrtEps * std::max(std::abs(psave[j]), typ);
-          pdyn_[j] = psave[j] + d;
-          const double dd = pdyn_[j] - psave[j];
-          evalF(t, x_, u_, f2_);
-          fp_.col(j) = (f2_ - base) / dd;
-          pdyn_[j] = psave[j];
+      // Unit direction j of one argument (z is that argument's direction, zero elsewhere).
+      auto directional = [&](Eigen::VectorXd& z, Eigen::MatrixXd& cols, int first) {
+        for (int j = first; j < z.size(); ++j) {
+          z[j] = 1.0;
+          setup_.dynamics->calcDirectionalDerivative(dynWs_, t, x_, u_, pdyn_, zx, zu, zp,
+                                                     cols.col(j));
+          z[j] = 0.0;
         }
-      }
+      };
+      directional(zx, fx_, 1);  // column 0 came with the probe above
+      directional(zu, fu_, 0);
+      directional(zp, fp_, 0);
+    } else {
+      // Forward differences along one argument of evalF, changed in place and restored
+      // exactly; steps relative to the argument's typical value.
+      evalF(t, x_, u_, base);
+      auto forward = [&](Eigen::VectorXd& v, auto typical, Eigen::MatrixXd& cols) {
+        for (int j = 0; j < v.size(); ++j) {
+          const double vj = v[j];
+          const double d = kSqrtEps * std::max(std::abs(vj), typical(j));
+          v[j] = vj + d;
+          const double dd = v[j] - vj;
+          evalF(t, x_, u_, f2_);
+          cols.col(j) = (f2_ - base) / dd;
+          v[j] = vj;
+        }
+      };
+      forward(
+          x_, [&](int j) { return setup_.xScale.size() ? setup_.xScale[j] : 1.0; }, fx_);
+      forward(
+          u_, [&](int j) { return setup_.uScale.size() ? setup_.uScale[j] : 1.0; }, fu_);
+      forward(
+          pdyn_,
+          [&](int j) { return setup_.pScale.size() ? setup_.pScale[setup_.dynParam[j]] : 1.0; },
+          fp_);
     }
   }
   // Row structure of fx for the sensitivity products.

@@ -114,7 +114,7 @@ class IntervalIntegrator {
   std::vector<int> plist_;
 
   // Scratch and caches (reset at every integrate call).
-  Eigen::VectorXd x_, u_, pdyn_, f_, f2_, xp_, up_, pp_, ft_;
+  Eigen::VectorXd x_, u_, pdyn_, f_, f2_, ft_;
   Eigen::MatrixXd fx_, fu_, fp_, Y_, R_, RD_, fxDense_;
   struct SparseEntry {
     int row, col;
