@@ -18,7 +18,7 @@ std::string shellQuote(const std::string& s) {
 }
 
 std::string runPlot(const fs::path& root, const std::string& script,
-                    const std::vector<std::string>& args, bool* drawn) {
+                    const std::vector<std::string>& args, bool* drawn, bool quiet) {
   *drawn = false;
   const fs::path py = "/usr/bin/python3";
   fs::path file = defaultProjectRoot() / "scripts" / script;
@@ -27,7 +27,7 @@ std::string runPlot(const fs::path& root, const std::string& script,
   if (!fs::exists(file)) return "figure not drawn: " + file.string() + " not found";
   std::string cmd = shellQuote(py.string()) + " " + shellQuote(file.string());
   for (const auto& a : args) cmd += " " + shellQuote(a);
-  cmd += " 1>&2";
+  cmd += quiet ? " > /dev/null 2>&1" : " 1>&2";
   const int rc = std::system(cmd.c_str());
   if (rc != 0) return "figure not drawn: " + script + " failed (exit " + std::to_string(rc) + ")";
   *drawn = true;

@@ -12,11 +12,11 @@ namespace longjump::app {
 std::string shellQuote(const std::string& s);
 
 /// Runs scripts/<script> with Debian's /usr/bin/python3 (numpy and matplotlib from apt) when
-/// both exist, its output on stderr; the script comes from the source tree the binary was
-/// built from, else from `root`. Returns "" and sets *drawn on success, else a note for the
-/// user saying why no figure was drawn.
+/// both exist, its output on stderr (discarded when `quiet`); the script comes from the
+/// source tree the binary was built from, else from `root`. Returns "" and sets *drawn on
+/// success, else a note for the user saying why no figure was drawn.
 std::string runPlot(const std::filesystem::path& root, const std::string& script,
-                    const std::vector<std::string>& args, bool* drawn);
+                    const std::vector<std::string>& args, bool* drawn, bool quiet = false);
 
 /// "FIRST:LAST" in seconds with LAST > FIRST; throws InputError naming `option`.
 std::pair<double, double> parseTimeWindow(const std::string& text, const std::string& option);

@@ -225,19 +225,11 @@ void addIkCommand(CLI::App& app, const GlobalOptions& global) {
     const fs::path residuals = out.parent_path() / (out.stem().string() + "_residuals.csv");
     std::string figureNote;
     if (!opt->no_figure) {
-      const fs::path script = global.root / "scripts" / "plot_ik_residuals.py";
       const fs::path png = out.parent_path() / (out.stem().string() + "_residuals.png");
-      if (fs::exists("/usr/bin/python3") && fs::exists(script)) {
-        const std::string command = "/usr/bin/python3 " + shellQuote(script.string()) + " " +
-                                    shellQuote(residuals.string()) + " -o " +
-                                    shellQuote(png.string()) + " > /dev/null 2>&1";
-        if (std::system(command.c_str()) == 0)
-          files.push_back(png);
-        else
-          figureNote = "the residual figure failed: " + command;
-      } else {
-        figureNote = "no /usr/bin/python3 or " + script.string() + ": no residual figure";
-      }
+      bool drawn = false;
+      figureNote = runPlot(global.root, "plot_ik_residuals.py",
+                           {residuals.string(), "-o", png.string()}, &drawn, /*quiet=*/true);
+      if (drawn) files.push_back(png);
     }
     nlohmann::json j = r.summary();
     j["files"] = nlohmann::json::array();

@@ -133,9 +133,9 @@ void runId(const IdOptions& o, const GlobalOptions& global) {
   std::printf("inverse dynamics of %s (%s): %d frames, %.3f-%.3f s, cutoff %g Hz\n",
               o.motion.c_str(), model.name().c_str(), static_cast<int>(r.time.size()), r.time[0],
               r.time[r.time.size() - 1], o.cutoffHz);
-  for (const auto& l : loads)
-    std::printf("  load %s on %s (peak %.0f N)\n", l.source.c_str(), l.segment.c_str(),
-                l.force.rowwise().norm().maxCoeff());
+  for (const auto& e : j["loads"])
+    std::printf("  load %s on %s (peak %.0f N)\n", e["file"].get<std::string>().c_str(),
+                e["segment"].get<std::string>().c_str(), e["peak_force_N"].get<double>());
   std::printf("\nresidual loads (not actuated; body weight %.0f N)\n", weight);
   for (const auto& e : j["residuals"])
     std::printf("  %-22s rms %10.2f %-3s  max %10.2f\n", e["dof"].get<std::string>().c_str(),
