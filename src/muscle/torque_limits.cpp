@@ -106,15 +106,22 @@ void TorqueLimits::calcDiff(const Eigen::Ref<const Eigen::VectorXd>& q,
   for (int k = 0; k < n; ++k) {
     const int i = qIndex_[k];
     LONGJUMP_ASSERT(i < q.size() && i < qdot.size(), "TorqueLimits::calcDiff: q too short");
-    const MuscleTorque p = pos_[k].torque(q[i], qdot[i], 1.0);
-    const MuscleTorque m = neg_[k].torque(q[i], qdot[i], 1.0);
-    tauMax[k] = p.tau + m.passive;
-    dMax_dq[k] = p.dtau_dq + m.dpassive_dq;
-    dMax_dqdot[k] = p.dtau_dqdot + m.dpassive_dqdot;
-    tauMin[k] = m.tau + p.passive;
-    dMin_dq[k] = m.dtau_dq + p.dpassive_dq;
-    dMin_dqdot[k] = m.dtau_dqdot + p.dpassive_dqdot;
+    const BoundsWithPartials b = boundsWithPartials(k, q[i], qdot[i]);
+    tauMin[k] = b.tauMin;
+    dMin_dq[k] = b.dMin_dq;
+    dMin_dqdot[k] = b.dMin_dqdot;
+    tauMax[k] = b.tauMax;
+    dMax_dq[k] = b.dMax_dq;
+    dMax_dqdot[k] = b.dMax_dqdot;
   }
+}
+
+TorqueLimits::BoundsWithPartials TorqueLimits::boundsWithPartials(int k, double q,
+                                                                  double qdot) const {
+  const MuscleTorque p = pos_[k].torque(q, qdot, 1.0);
+  const MuscleTorque n = neg_[k].torque(q, qdot, 1.0);
+  return {n.tau + p.passive, n.dtau_dq + p.dpassive_dq, n.dtau_dqdot + p.dpassive_dqdot,
+          p.tau + n.passive, p.dtau_dq + n.dpassive_dq, p.dtau_dqdot + n.dpassive_dqdot};
 }
 
 TorqueBoundConstraint::TorqueBoundConstraint(TorqueLimits limits, int nq, int qOffset,
@@ -166,18 +173,17 @@ void TorqueBoundConstraint::evalWithJacobian(const Eigen::Ref<const Eigen::Vecto
   for (int k = 0; k < n; ++k) {
     const int i = limits_.qIndex()[k];
     const double q = x[qOff_ + i], qd = x[qdotOff_ + i], tau = x[tauOff_ + k];
-    const MuscleTorque p = limits_.positiveMuscle(k).torque(q, qd, 1.0);
-    const MuscleTorque m = limits_.negativeMuscle(k).torque(q, qd, 1.0);
+    const auto b = limits_.boundsWithPartials(k, q, qd);
     // Lower row: tau - tau_min
-    g[k] = tau - (m.tau + p.passive);
-    jac[3 * k + 0] = -(m.dtau_dq + p.dpassive_dq);
-    jac[3 * k + 1] = -(m.dtau_dqdot + p.dpassive_dqdot);
+    g[k] = tau - b.tauMin;
+    jac[3 * k + 0] = -b.dMin_dq;
+    jac[3 * k + 1] = -b.dMin_dqdot;
     jac[3 * k + 2] = 1.0;
     // Upper row: tau_max - tau
     const int r = 3 * (n + k);
-    g[n + k] = (p.tau + m.passive) - tau;
-    jac[r + 0] = p.dtau_dq + m.dpassive_dq;
-    jac[r + 1] = p.dtau_dqdot + m.dpassive_dqdot;
+    g[n + k] = b.tauMax - tau;
+    jac[r + 0] = b.dMax_dq;
+    jac[r + 1] = b.dMax_dqdot;
     jac[r + 2] = -1.0;
   }
 }
@@ -193,15 +199,14 @@ void TorqueBoundConstraint::evalWithDenseJacobian(const Eigen::Ref<const Eigen::
   for (int k = 0; k < n; ++k) {
     const int i = limits_.qIndex()[k];
     const double q = x[qOff_ + i], qd = x[qdotOff_ + i], tau = x[tauOff_ + k];
-    const MuscleTorque p = limits_.positiveMuscle(k).torque(q, qd, 1.0);
-    const MuscleTorque m = limits_.negativeMuscle(k).torque(q, qd, 1.0);
-    g[k] = tau - (m.tau + p.passive);
-    gx(k, qOff_ + i) = -(m.dtau_dq + p.dpassive_dq);
-    gx(k, qdotOff_ + i) = -(m.dtau_dqdot + p.dpassive_dqdot);
+    const auto b = limits_.boundsWithPartials(k, q, qd);
+    g[k] = tau - b.tauMin;
+    gx(k, qOff_ + i) = -b.dMin_dq;
+    gx(k, qdotOff_ + i) = -b.dMin_dqdot;
     gx(k, tauOff_ + k) = 1.0;
-    g[n + k] = (p.tau + m.passive) - tau;
-    gx(n + k, qOff_ + i) = p.dtau_dq + m.dpassive_dq;
-    gx(n + k, qdotOff_ + i) = p.dtau_dqdot + m.dpassive_dqdot;
+    g[n + k] = b.tauMax - tau;
+    gx(n + k, qOff_ + i) = b.dMax_dq;
+    gx(n + k, qdotOff_ + i) = b.dMax_dqdot;
     gx(n + k, tauOff_ + k) = -1.0;
   }
 }

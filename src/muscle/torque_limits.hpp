@@ -61,6 +61,13 @@ class TorqueLimits {
   /// One coordinate: (tau_min, tau_max) at (q, qdot) of that coordinate.
   std::pair<double, double> bounds(int k, double q, double qdot) const;
 
+  /// One coordinate's bounds with their partials in its own q and qdot.
+  struct BoundsWithPartials {
+    double tauMin, dMin_dq, dMin_dqdot;
+    double tauMax, dMax_dq, dMax_dqdot;
+  };
+  BoundsWithPartials boundsWithPartials(int k, double q, double qdot) const;
+
   /// The ranges inside [qLower, qUpper] where coordinate k cannot be at rest with zero net
   /// torque (see RestExcludedRange), found on `samples` equally spaced angles and their
   /// ends refined by bisection to 1e-9 rad. Empty when zero torque is admissible throughout.
