@@ -66,6 +66,26 @@ void checkCount(const std::string& where, const std::string& field, long expecte
     fail(where, field, "expected " + std::to_string(expected) + ", got " + std::to_string(got));
 }
 
+/// How messages name one item of a list: "<where>: <kind> <index> (<name>)".
+std::string itemLabel(const std::string& where, const char* kind, size_t index,
+                      const std::string& name) {
+  return where + ": " + kind + " " + std::to_string(index) +
+         (name.empty() ? "" : " (" + name + ")");
+}
+
+/// A constraint's function: given, with at least one output and one name per output.
+/// Returns the output names.
+template <class Function>
+std::vector<std::string> checkConstraintFunction(const std::string& where,
+                                                 const std::shared_ptr<const Function>& f) {
+  if (!f) fail(where, "function", "no function given");
+  const int n = f->numOutputs();
+  if (n < 1) fail(where, "function", "must have at least one output");
+  auto names = f->outputNames();
+  checkCount(where, "outputNames()", n, static_cast<long>(names.size()));
+  return names;
+}
+
 void checkFinite(const std::string& where, const std::string& field, double v) {
   if (!std::isfinite(v)) fail(where, field, "must be finite, got " + num(v));
 }
@@ -229,13 +249,9 @@ void validate(const Problem& problem) {
 
     for (size_t c = 0; c < ph.pathConstraints.size(); ++c) {
       const PathConstraint& pc = ph.pathConstraints[c];
-      const std::string w = where + ": path constraint " + std::to_string(c) +
-                            (pc.name.empty() ? "" : " (" + pc.name + ")");
-      if (!pc.function) fail(w, "function", "no function given");
-      const int n = pc.function->numOutputs();
-      if (n < 1) fail(w, "function", "must have at least one output");
-      const auto names = pc.function->outputNames();
-      checkCount(w, "outputNames()", n, static_cast<long>(names.size()));
+      const std::string w = itemLabel(where, "path constraint", c, pc.name);
+      const auto names = checkConstraintFunction(w, pc.function);
+      const int n = static_cast<int>(names.size());
       checkBounds(w, "bounds", {pc.lower, pc.upper}, n, names);
       if (pc.lower.size() == 0 && pc.upper.size() != 0)
         for (int r = 0; r < n; ++r)
@@ -247,16 +263,14 @@ void validate(const Problem& problem) {
     }
     for (size_t j = 0; j < ph.lagrangeTerms.size(); ++j) {
       const LagrangeTerm& t = ph.lagrangeTerms[j];
-      const std::string w = where + ": Lagrange term " + std::to_string(j) +
-                            (t.name.empty() ? "" : " (" + t.name + ")");
+      const std::string w = itemLabel(where, "Lagrange term", j, t.name);
       if (!t.integrand) fail(w, "integrand", "no function given");
       checkCount(w, "integrand outputs", 1, t.integrand->numOutputs());
       checkWeight(w, t.weight);
     }
     for (size_t j = 0; j < ph.leastSquaresTerms.size(); ++j) {
       const LeastSquaresTerm& t = ph.leastSquaresTerms[j];
-      const std::string w = where + ": least-squares term " + std::to_string(j) +
-                            (t.name.empty() ? "" : " (" + t.name + ")");
+      const std::string w = itemLabel(where, "least-squares term", j, t.name);
       if (!t.residual) fail(w, "residual", "no function given");
       if (t.residual->numOutputs() < 1) fail(w, "residual", "must have at least one output");
       checkWeight(w, t.weight);
@@ -300,13 +314,9 @@ void validate(const Problem& problem) {
 
   for (size_t c = 0; c < problem.pointConstraints.size(); ++c) {
     const PointConstraint& pc = problem.pointConstraints[c];
-    const std::string w = pname + ": point constraint " + std::to_string(c) +
-                          (pc.name.empty() ? "" : " (" + pc.name + ")");
-    if (!pc.function) fail(w, "function", "no function given");
-    const int n = pc.function->numOutputs();
-    if (n < 1) fail(w, "function", "must have at least one output");
-    const auto names = pc.function->outputNames();
-    checkCount(w, "outputNames()", n, static_cast<long>(names.size()));
+    const std::string w = itemLabel(pname, "point constraint", c, pc.name);
+    const auto names = checkConstraintFunction(w, pc.function);
+    const int n = static_cast<int>(names.size());
     Bounds b{pc.lower.size() ? pc.lower : Eigen::VectorXd::Zero(n),
              pc.upper.size() ? pc.upper : Eigen::VectorXd::Zero(n)};
     checkBounds(w, "bounds", b, n, names);
@@ -315,8 +325,7 @@ void validate(const Problem& problem) {
   }
   for (size_t j = 0; j < problem.mayerTerms.size(); ++j) {
     const MayerTerm& t = problem.mayerTerms[j];
-    const std::string w =
-        pname + ": Mayer term " + std::to_string(j) + (t.name.empty() ? "" : " (" + t.name + ")");
+    const std::string w = itemLabel(pname, "Mayer term", j, t.name);
     if (!t.function) fail(w, "function", "no function given");
     checkCount(w, "function outputs", 1, t.function->numOutputs());
     checkWeight(w, t.weight);
