@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "common/error.hpp"
+#include "ocp/detail/differences.hpp"
 
 namespace longjump::ocp::detail {
 
@@ -354,29 +355,16 @@ void Evaluator::transitionTask(ThreadData& td, const Eigen::VectorXd& z, int i, 
   if (!derivs) return;
   Eigen::MatrixXd jx = Eigen::MatrixXd::Zero(b.nx, a.nx), jp = Eigen::MatrixXd::Zero(b.nx, npm);
   if (!map.calcJacobian(ws, xm, pm, jx, jp)) {
-    Eigen::VectorXd x1 = xm, c1(b.nx), c2(b.nx);
-    for (int j = 0; j < a.nx; ++j) {
-      const double d = fdStep(L, z, a.xIndex[a.N] + j);
-      x1[j] = xm[j] + d;
-      map.calc(ws, x1, pm, c1);
-      const double hi = x1[j];
-      x1[j] = xm[j] - d;
-      map.calc(ws, x1, pm, c2);
-      jx.col(j) = (c1 - c2) / (hi - x1[j]);
-      x1[j] = xm[j];
-    }
-    Eigen::VectorXd p1 = pm;
-    for (int q = 0; q < npm; ++q) {
-      if (!L.paramFree[tl.mapParam[q]]) continue;
-      const double d = fdStep(L, z, L.paramIndex[tl.mapParam[q]]);
-      p1[q] = pm[q] + d;
-      map.calc(ws, xm, p1, c1);
-      const double hi = p1[q];
-      p1[q] = pm[q] - d;
-      map.calc(ws, xm, p1, c2);
-      jp.col(q) = (c1 - c2) / (hi - p1[q]);
-      p1[q] = pm[q];
-    }
+    Eigen::VectorXd x1 = xm, p1 = pm, c1(b.nx), c2(b.nx);
+    auto mapAt = [&](Eigen::VectorXd& out) { map.calc(ws, x1, p1, out); };
+    centralDifferenceColumns(
+        x1, [&](int j) { return fdStep(L, z, a.xIndex[a.N] + j); }, mapAt, jx, c1, c2);
+    centralDifferenceColumns(
+        p1,
+        [&](int q) {
+          return L.paramFree[tl.mapParam[q]] ? fdStep(L, z, L.paramIndex[tl.mapParam[q]]) : 0.0;
+        },
+        mapAt, jp, c1, c2);
   }
   const Block& blk = L.blocks[tl.block];
   const int ncols = static_cast<int>(blk.cols.size());

@@ -11,6 +11,7 @@
 #include <limits>
 
 #include "common/error.hpp"
+#include "ocp/detail/differences.hpp"
 #include "ocp/detail/linear_solver.hpp"
 
 namespace longjump::ocp::detail {
@@ -545,38 +546,22 @@ void IntervalIntegrator::ensureQuadJacobian(double s, const double* y) {
     lu_[l].setZero();
     lp_[l].setZero();
     if (!L.calcJacobian(ws, at, x_, u_, p, lx_[l], lu_[l], lp_[l])) {
-      // Central differences along one argument (x, u or p), steps relative to its typical
-      // values; `call` evaluates the integrand with that argument replaced.
-      auto centralRow = [&](const Eigen::VectorXd& v, const Eigen::VectorXd& scale,
-                            Eigen::MatrixXd& row, auto&& wanted, auto&& call) {
-        Eigen::VectorXd vp = v;
-        for (int j = 0; j < v.size(); ++j) {
-          if (!wanted(j)) continue;
-          const double d = kCbrtEps * std::max(std::abs(v[j]), scale.size() ? scale[j] : 1.0);
-          vp[j] = v[j] + d;
-          call(vp, out);
-          vp[j] = v[j] - d;
-          call(vp, out2);
-          vp[j] = v[j];
-          row(0, j) = (out[0] - out2[0]) / (2 * d);
-        }
+      // Central differences along x, u and the parameters this interval's sensitivities
+      // carry, steps relative to the typical values.
+      auto stepIn = [&](const Eigen::VectorXd& v, const Eigen::VectorXd& scale) {
+        return [&v, &scale](int j) {
+          return kCbrtEps * std::max(std::abs(v[j]), scale.size() ? scale[j] : 1.0);
+        };
       };
-      auto all = [](int) { return true; };
-      centralRow(x_, setup_.xScale, lx_[l], all, [&](const Eigen::VectorXd& v, Eigen::VectorXd& o) {
-        L.calc(ws, at, v, u_, p, o);
-      });
-      centralRow(u_, setup_.uScale, lu_[l], all, [&](const Eigen::VectorXd& v, Eigen::VectorXd& o) {
-        L.calc(ws, at, x_, v, p, o);
-      });
-      // Only the parameters this interval's sensitivities carry.
-      auto sensitive = [&](int j) {
+      auto integrand = [&](Eigen::VectorXd& o) { L.calc(ws, at, x_, u_, p, o); };
+      centralDifferenceColumns(x_, stepIn(x_, setup_.xScale), integrand, lx_[l], out, out2);
+      centralDifferenceColumns(u_, stepIn(u_, setup_.uScale), integrand, lu_[l], out, out2);
+      auto sensitive = [&, pStep = stepIn(p, setup_.pScale)](int j) {
         for (int th : plist_)
-          if (th == setup_.thetaP() + j) return true;
-        return false;
+          if (th == setup_.thetaP() + j) return pStep(j);
+        return 0.0;
       };
-      centralRow(
-          p, setup_.pScale, lp_[l], sensitive,
-          [&](const Eigen::VectorXd& v, Eigen::VectorXd& o) { L.calc(ws, at, x_, u_, v, o); });
+      centralDifferenceColumns(p, sensitive, integrand, lp_[l], out, out2);
     }
     lt_[l] = 0.0;
     if (L.dependsOnTime()) {
