@@ -12,19 +12,17 @@
 namespace longjump::analysis {
 
 namespace {
-// A second-order section run forwards and backwards: the zero-lag filter fit_motion and the
-// IK use for joint angles (Winter's double-pass correction inside lowpassButterworth).
+// A second-order Butterworth run forwards and backwards, `cutoff_hz` its design cutoff (as
+// the IK's marker and the force plates' low-pass take theirs; no double-pass correction,
+// see common/signal.hpp).
 constexpr int kFilterOrder = 2;
 
 double uniformRate(const Eigen::VectorXd& t, const std::string& source) {
-  const int n = static_cast<int>(t.size());
-  const double dt = (t[n - 1] - t[0]) / (n - 1);
-  for (int i = 1; i < n; ++i)
-    if (std::abs(t[i] - t[i - 1] - dt) > 1e-6 * dt)
-      throw InputError(source, "time",
-                       "not uniformly sampled (row " + std::to_string(i + 1) +
-                           "): the low-pass needs a fixed rate; resample or pass --cutoff-hz 0");
-  return 1.0 / dt;
+  if (const int i = firstIrregularSample(t); i >= 0)
+    throw InputError(source, "time",
+                     "not uniformly sampled (row " + std::to_string(i + 1) +
+                         "): the low-pass needs a fixed rate; resample or pass --cutoff-hz 0");
+  return (t.size() - 1) / (t[t.size() - 1] - t[0]);
 }
 
 /// Linear interpolation of the rows of `y` (samples at `t`) at time s, zero outside [t0, tK].

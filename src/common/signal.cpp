@@ -232,6 +232,16 @@ std::vector<double> centralDifference(const std::vector<double>& x, double dt, i
   return d;
 }
 
+int firstIrregularSample(const Eigen::VectorXd& t) {
+  const Eigen::Index n = t.size();
+  if (n < 2) return -1;
+  const double dt = (t[n - 1] - t[0]) / static_cast<double>(n - 1);
+  for (Eigen::Index i = 1; i < n; ++i)
+    if (std::fabs((t[i] - t[i - 1]) - dt) > 1e-6 * std::fabs(dt) + 1e-12)
+      return static_cast<int>(i);
+  return -1;
+}
+
 Eigen::MatrixXd centralDifference(const Eigen::MatrixXd& x, double dt, int accuracy) {
   return columnwise(
       x, [&](const std::vector<double>& v) { return centralDifference(v, dt, accuracy); });

@@ -52,6 +52,10 @@ std::vector<double> lowpassButterworthRuns(const std::vector<double>& x, double 
 Eigen::MatrixXd lowpassButterworthRuns(const Eigen::MatrixXd& x, double sampleRateHz,
                                        double cutoffHz, int order = 4);
 
+/// The first sample i (>= 1) whose step t[i] - t[i-1] differs from the mean step by more
+/// than 1e-6 of it (+ 1e-12 s): the filter above needs a fixed rate. -1 when uniform.
+int firstIrregularSample(const Eigen::VectorXd& t);
+
 /// First derivative of a signal sampled every dt seconds: central differences inside and
 /// one-sided differences of the same accuracy at the ends. accuracy 2 (3-point stencils,
 /// exact for quadratics) or 4 (5-point stencils, exact for quartics). Needs at least

@@ -24,13 +24,12 @@ SmoothedAngles smoothAndDifferentiate(const Eigen::VectorXd& time, const Eigen::
   out.q = q;
   if (cutoffHz > 0) {
     const double dt = (time[n - 1] - time[0]) / (n - 1);
-    for (int i = 1; i < n; ++i)
-      if (std::fabs((time[i] - time[i - 1]) - dt) > 1e-6 * dt + 1e-12)
-        throw InputError(source, "time",
-                         "the low-pass filter needs uniformly sampled times (row " +
-                             std::to_string(i) +
-                             " breaks the step); give velocities as <dof>_qdot columns or "
-                             "pass --cutoff-hz 0 to differentiate unfiltered angles");
+    if (const int i = firstIrregularSample(time); i >= 0)
+      throw InputError(source, "time",
+                       "the low-pass filter needs uniformly sampled times (row " +
+                           std::to_string(i) +
+                           " breaks the step); give velocities as <dof>_qdot columns or "
+                           "pass --cutoff-hz 0 to differentiate unfiltered angles");
     const double fs = 1 / dt;
     if (!(cutoffHz < 0.5 * fs))
       throw InputError(

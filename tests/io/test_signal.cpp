@@ -219,3 +219,13 @@ TEST(Differences, ColumnwiseAndErrors) {
   EXPECT_THROW(centralDifference(std::vector<double>{1, 2, 3}, 0.0), InputError);
   EXPECT_THROW(centralDifference(std::vector<double>{1, 2, 3}, 0.1, 3), InputError);
 }
+
+TEST(FirstIrregularSample, FindsTheFirstStepThatBreaksTheRate) {
+  Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(11, 2.0, 2.04);  // 250 Hz
+  EXPECT_EQ(firstIrregularSample(t), -1);
+  t[6] += 1e-6;  // a 1e-6 s jitter is 0.025 % of the 4 ms step: irregular
+  EXPECT_EQ(firstIrregularSample(t), 6);
+  t[6] -= 1e-6 - 1e-12;  // 1e-12 s: within 1e-6 of the step
+  EXPECT_EQ(firstIrregularSample(t), -1);
+  EXPECT_EQ(firstIrregularSample(Eigen::VectorXd::Constant(1, 3.0)), -1);
+}
