@@ -36,6 +36,10 @@ struct MultibodyDynamics::Scratch {
 };
 
 namespace {
+// The contact's Schur complement G M^-1 G^T is at most 3 x 3: a fixed-capacity matrix keeps
+// the hot path free of heap allocations.
+using SmallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3>;
+
 void toSimTK(const Eigen::Ref<const Eigen::VectorXd>& in, SimTK::Vector& out) {
   for (int i = 0; i < in.size(); ++i) out[i] = in[i];
 }
@@ -103,16 +107,26 @@ void MultibodyDynamics::calcFlightAcceleration(const Eigen::Ref<const Eigen::Vec
   toEigen(s_->udot, qddot);
 }
 
-void MultibodyDynamics::contactJacobian(const ContactPoint& c) {
+void MultibodyDynamics::contactGeometry(const ContactPoint& c) {
   const SimTK::Vec3 station(c.local.x(), c.local.y(), c.local.z());
-  const SimTK::MobilizedBodyIndex body = ws_->bodyIndex(c.segment);
-  ws_->matter().calcStationJacobian(ws_->state(), body, station, s_->JS);
-  const SimTK::Vec3 b = ws_->matter().calcBiasForStationJacobian(ws_->state(), body, station);
-  const int m = c.size();
+  ws_->matter().calcStationJacobian(ws_->state(), ws_->bodyIndex(c.segment), station, s_->JS);
+  for (int r = 0; r < c.size(); ++r)
+    for (int j = 0; j < nq_; ++j) s_->G(r, j) = s_->JS(c.axes[r], j);
+}
+
+void MultibodyDynamics::contactJacobian(const ContactPoint& c) {
+  contactGeometry(c);
+  const SimTK::Vec3 station(c.local.x(), c.local.y(), c.local.z());
+  const SimTK::Vec3 b =
+      ws_->matter().calcBiasForStationJacobian(ws_->state(), ws_->bodyIndex(c.segment), station);
+  for (int r = 0; r < c.size(); ++r) s_->bias[r] = b[c.axes[r]];
+}
+
+void MultibodyDynamics::minvGTranspose(int m) {
   for (int r = 0; r < m; ++r) {
-    const int axis = c.axes[r];
-    for (int j = 0; j < nq_; ++j) s_->G(r, j) = s_->JS(axis, j);
-    s_->bias[r] = b[axis];
+    for (int j = 0; j < nq_; ++j) s_->v[j] = s_->G(r, j);
+    ws_->matter().multiplyByMInv(ws_->state(), s_->v, s_->minvV);
+    for (int j = 0; j < nq_; ++j) s_->MinvGT(j, r) = s_->minvV[j];
   }
 }
 
@@ -126,12 +140,7 @@ void MultibodyDynamics::calcContactAcceleration(const ContactPoint& c,
   checkSize("lambda", m, lambda.size());
   calcFlightAcceleration(q, qdot, tau, qddot);  // unconstrained qddot_free
   contactJacobian(c);
-  // M^-1 G^T by m O(n) solves.
-  for (int r = 0; r < m; ++r) {
-    for (int j = 0; j < nq_; ++j) s_->v[j] = s_->G(r, j);
-    ws_->matter().multiplyByMInv(ws_->state(), s_->v, s_->minvV);
-    for (int j = 0; j < nq_; ++j) s_->MinvGT(j, r) = s_->minvV[j];
-  }
+  minvGTranspose(m);
   // Schur complement of the KKT system: (G M^-1 G^T) lambda = -(G qddot_free + Gdot qdot).
   auto G = s_->G.topRows(m);
   auto MinvGT = s_->MinvGT.leftCols(m);
@@ -139,9 +148,7 @@ void MultibodyDynamics::calcContactAcceleration(const ContactPoint& c,
   S.topLeftCorner(m, m).noalias() = G * MinvGT;
   Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
   rhs.head(m) = -(G * qddot + s_->bias.head(m));
-  // At most 3 x 3: a fixed-capacity matrix keeps the hot path free of heap allocations.
-  using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3>;
-  Eigen::LDLT<Small> ldlt(Small(S.topLeftCorner(m, m)));
+  Eigen::LDLT<SmallMatrix> ldlt(SmallMatrix(S.topLeftCorner(m, m)));
   if (ldlt.info() != Eigen::Success)
     throw NumericalError("contact KKT system of " + c.name + " is singular");
   lambda = ldlt.solve(rhs.head(m));
@@ -166,12 +173,8 @@ void MultibodyDynamics::calcTorqueJacobian(const ContactPoint* c,
     return;
   }
   const int m = c->size();
-  // G needs only positions; the bias is not used here.
-  const SimTK::Vec3 station(c->local.x(), c->local.y(), c->local.z());
-  ws_->matter().calcStationJacobian(ws_->state(), ws_->bodyIndex(c->segment), station, s_->JS);
-  Eigen::MatrixXd G(m, nq_);
-  for (int r = 0; r < m; ++r)
-    for (int j = 0; j < nq_; ++j) G(r, j) = s_->JS(c->axes[r], j);
+  contactGeometry(*c);  // G needs only positions; the bias is not used here
+  const auto G = s_->G.topRows(m);
   Eigen::MatrixXd MinvGT = s_->Minv_e * G.transpose();
   Eigen::MatrixXd S = G * MinvGT;
   // lambda depends on tau through -(G M^-1 G^T)^-1 G M^-1 S tau.
@@ -315,19 +318,12 @@ void MultibodyDynamics::applyImpactMap(const ContactPoint& c,
   const int m = c.size();
   checkSize("impulse", m, impulse.size());
   ws_->setQ(q);
-  const SimTK::Vec3 station(c.local.x(), c.local.y(), c.local.z());
-  ws_->matter().calcStationJacobian(ws_->state(), ws_->bodyIndex(c.segment), station, s_->JS);
-  Eigen::MatrixXd G(m, nq_), MinvGT(nq_, m);
-  for (int r = 0; r < m; ++r)
-    for (int j = 0; j < nq_; ++j) G(r, j) = s_->JS(c.axes[r], j);
-  for (int r = 0; r < m; ++r) {
-    for (int j = 0; j < nq_; ++j) s_->v[j] = G(r, j);
-    ws_->matter().multiplyByMInv(ws_->state(), s_->v, s_->minvV);
-    for (int j = 0; j < nq_; ++j) MinvGT(j, r) = s_->minvV[j];
-  }
+  contactGeometry(c);  // positions only: the impact map needs no bias
+  minvGTranspose(m);
+  const auto G = s_->G.topRows(m);
+  const auto MinvGT = s_->MinvGT.leftCols(m);
   // G (v- + M^-1 G^T P) = 0  =>  (G M^-1 G^T) P = -G v-.
-  Eigen::MatrixXd S = G * MinvGT;
-  Eigen::LDLT<Eigen::MatrixXd> ldlt(S);
+  Eigen::LDLT<SmallMatrix> ldlt(SmallMatrix(G * MinvGT));
   if (ldlt.info() != Eigen::Success)
     throw NumericalError("impact map of " + c.name + " is singular");
   impulse = ldlt.solve(-(G * qdotBefore));

@@ -148,7 +148,13 @@ class MultibodyDynamics {
   /// Realizes to Dynamics so that gravity and velocity-dependent terms are cached.
   void realizeDynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
                        const Eigen::Ref<const Eigen::VectorXd>& qdot);
-  void contactJacobian(const ContactPoint& c);  // fills G_ (m x nq) and bias_ (m)
+  /// The point's Jacobian rows along the contact axes into the scratch G (m x nq); needs
+  /// positions only.
+  void contactGeometry(const ContactPoint& c);
+  /// G and the bias Gdot qdot (m) into the scratch; needs velocities.
+  void contactJacobian(const ContactPoint& c);
+  /// The scratch M^-1 G^T (nq x m) from the scratch G, by m O(n) solves.
+  void minvGTranspose(int m);
   /// R = M qddot + N - f(q, qdot, tau) - G^T lambda and r = G qddot + Gdot qdot at the
   /// workspace's current (q, qdot), for given qddot and lambda (out: r1 n, r2 m).
   void kktResidual(const ContactPoint* c, const Eigen::Ref<const Eigen::VectorXd>& q,
