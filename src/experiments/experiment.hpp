@@ -1,0 +1,190 @@
+#pragma once
+// A named experiment (experiments/NAME.toml): everything the runner needs to compose the
+// long-jump OCP of the paper (sections "Optimal Control Problem Formulation" and "Dynamics
+// Reconstruction") and solve it: subject, model variant, the phase sequence, the reference
+// motion, objective weights, the constraints switched on, the RSP parameters, the initial
+// guess and the solver options. Points, DOFs and phases are named, never indexed.
+//
+// Reading is strict (common/toml_reader.hpp): an unknown, missing or mistyped key, or an
+// inconsistent setting, is an InputError naming the file, the dotted key and what was
+// expected. `--set key=value` overrides are applied to the TOML document before it is read,
+// so they are validated the same way. writeExperiment writes the resolved experiment
+// (every default filled in), which reads back to an equal ExperimentSpec.
+// File format: docs/experiments.md.
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/integrator_method.hpp"
+#include "dynamics/phase_sequence.hpp"
+
+namespace longjump {
+
+class Model;
+
+namespace experiments {
+
+/// A closed interval [lower, upper]; lower <= upper is checked on reading.
+struct Interval {
+  double lower = 0;
+  double upper = 0;
+};
+
+/// One [[phases]] entry. A touchdown is an instant: it has no intervals and no duration.
+struct ExperimentPhase {
+  std::string name;  ///< unique; default "<kind><k>" (flight1, touchdown1, contact1, ...)
+  PhaseKind kind = PhaseKind::Flight;
+  std::string point;  ///< the contact point of a touchdown or contact ("" in flight)
+  int intervals = 6;  ///< shooting intervals (flight, contact), 1..200
+  /// Duration bounds in s. When absent, the runner takes the reference's duration of this
+  /// phase (from its contact events) times durationFactor.
+  std::optional<Interval> duration_s;
+  Interval durationFactor{0.6, 1.4};  ///< relative to the reference's duration
+};
+
+/// Where the reference motion comes from (experiments/reference_motion.hpp loads it).
+struct ReferenceSpec {
+  /// A prepared motion CSV (docs/io.md "Motion CSV"), a C3D recording (ik runs first) or an
+  /// OpenSim IK .mot/.sto (mapped by coordinateMap). Paths relative to the project root.
+  std::string motion;
+  std::string format = "auto";  ///< "auto" (by extension), "csv", "c3d", "mot"
+  /// The time window the experiment covers (s, in the reference's time).
+  double start_s = 0;
+  double end_s = 0;
+  /// Optional joint torques for the initial guess (a `longjump id` output); "" = none.
+  std::string torques;
+  /// Measured ground reaction per contact (contact<k>_grf.csv), compared with the model's
+  /// after the solve, never used by the OCP. In the order of the contact phases.
+  std::vector<std::string> measuredGrf;
+  /// How contact events are found: "auto" (force plates in the motion's summary JSON when
+  /// there, else kinematics), "plates", "kinematics".
+  std::string events = "auto";
+  /// Kinematic events: a point is in contact while its height is below this (m) and its
+  /// speed below contactSpeed_m_s.
+  double contactHeight_m = 0.04;
+  double contactSpeed_m_s = 1.5;
+  // --- C3D only: the `longjump ik` settings
+  std::string staticTrial;       ///< "" = none
+  double markerLowpass_hz = 15;  ///< 0 = none
+  std::string markers;           ///< marker set file; "" = the subject's default
+  // --- .mot only
+  std::string coordinateMap;  ///< data/coordinate_maps/NAME.toml; "" = by the file's columns
+};
+
+/// Objective weights (paper eq. objectiveLSQ): sum over nodes of
+/// sum_dof ((q - q_ref) / scale_dof)^2 * trackingWeight / 2 + controlWeight * ||u||^2.
+struct ObjectiveSpec {
+  double trackingWeight = 1.0;
+  /// The diagonal weight balancing metres and radians: a deviation of translationScale_m
+  /// weighs as much as one of rotationScale_rad.
+  double translationScale_m = 0.01;
+  double rotationScale_rad = 0.0175;
+  /// Per-DOF overrides of the scale (dof name -> rad or m); a DOF not listed uses the above.
+  std::map<std::string, double> dofScale;
+  double controlWeight = 1e-7;  ///< gamma_u, on u = dtau/dt in N m/s
+};
+
+struct ConstraintSpec {
+  bool touchdownHeight = true;    ///< contact point at z = 0 at the end of a flight
+  bool touchdownVelocity = true;  ///< its vertical velocity <= 0 there
+  bool grfNonNegative = true;     ///< F_z >= 0 at every contact node
+  bool liftoffZeroForce = true;   ///< F_z = 0 at the end of every contact
+  /// Points held above the ground (z >= 0) at every node of every phase in which they are
+  /// not the contact point. Empty: every foot point, heel, RSP tip and hand of the model.
+  std::vector<std::string> aboveGround;
+  bool takeoffBehindBoard = false;  ///< take-off contact point x <= boardX_m
+  double boardX_m = 0;
+  /// Generous constant torque bounds for reconstructions (N m, symmetric), per node.
+  double torqueLimit_Nm = 1500;
+  /// Bounds on u = dtau/dt (N m/s, symmetric).
+  double torqueRateLimit_Nm_per_s = 1e5;
+};
+
+/// An OCP parameter of the dynamics: the RSP ankle's stiffness k (N m/rad), damping d
+/// (N m s/rad) or rest angle theta0 (rad), paper eq. springDamper.
+struct ParameterSpec {
+  double value = 0;  ///< the fixed value, or the initial guess when estimated
+  bool estimate = false;
+  Interval bounds{0, 0};  ///< used when estimated
+};
+
+struct GuessSpec {
+  /// "reference" (q and its spline derivatives, torques from reference.torques or zero), or a
+  /// result folder (results/NAME, or any folder with an iterate.json).
+  std::string from = "reference";
+};
+
+struct SolverSpec {
+  std::string hessian = "block-bfgs";  ///< "block-bfgs" or "limited-memory"
+  int maxIterations = 500;
+  double tolerance = 1e-6;
+  double acceptableTolerance = 1e-4;
+  int threads = 2;
+  IntegratorMethod integrator = IntegratorMethod::Bdf;
+  double relativeTolerance = 1e-8;
+  std::string controls = "linear";  ///< "linear" or "constant" (piecewise)
+  int checkpointEvery = 5;          ///< iterations between saved iterates
+};
+
+struct ExperimentSpec {
+  std::string name;  ///< the file's stem
+  std::string description;
+  std::string subject;                  ///< subjects/NAME.toml
+  std::string variant;                  ///< "3d" or "2d+"
+  std::string kind = "reconstruction";  ///< only "reconstruction" today (synthesis: issue 12)
+  ReferenceSpec reference;
+  std::vector<ExperimentPhase> phases;
+  ObjectiveSpec objective;
+  ConstraintSpec constraints;
+  /// "rsp_stiffness", "rsp_damping", "rsp_rest_angle"; only for a model with an RSP. A
+  /// parameter not listed keeps the subject's value, fixed.
+  std::map<std::string, ParameterSpec> parameters;
+  GuessSpec guess;
+  SolverSpec solver;
+  /// The TOML file it was read from ("" when built in code).
+  std::filesystem::path source;
+};
+
+/// One `--set key=value`: a dotted key ("solver.max_iterations", "phases.3.intervals",
+/// "reference.end_s") and its text.
+struct Override {
+  std::string key;
+  std::string value;
+};
+/// Splits "key=value"; InputError("--set", text, ...) without '=' or with an empty key.
+Override parseOverride(const std::string& text);
+
+/// Reads and checks an experiment file, after applying the overrides (in order). Throws
+/// InputError(file or "--set", dotted key, what was expected).
+ExperimentSpec readExperiment(const std::filesystem::path& file,
+                              const std::vector<Override>& overrides = {});
+/// The same from text (tests); `source` names it in messages, `name` is the experiment's.
+ExperimentSpec parseExperiment(const std::string& text, const std::string& source,
+                               const std::string& name,
+                               const std::vector<Override>& overrides = {});
+/// Checks what needs the model: every point exists, every DOF named in objective.dofScale
+/// exists, RSP parameters only for a model with an RSP. InputError(source, key, ...).
+void checkAgainstModel(const ExperimentSpec& spec, const Model& model);
+
+/// The resolved experiment as TOML (every default filled in); reads back equal.
+std::string formatExperiment(const ExperimentSpec& spec);
+void writeExperiment(const std::filesystem::path& file, const ExperimentSpec& spec);
+
+/// experiments/*.toml under `dir`: name and description, sorted by name. A file that does
+/// not read is listed with its error as the description.
+struct ExperimentListing {
+  std::string name;
+  std::string description;
+  bool valid = true;
+};
+std::vector<ExperimentListing> listExperiments(const std::filesystem::path& dir);
+
+/// experiments/NAME.toml under the project root, or NAME itself if it is a path to a file;
+/// InputError listing the known names (and the closest) otherwise.
+std::filesystem::path findExperiment(const std::string& nameOrPath,
+                                     const std::filesystem::path& projectRoot);
+
+}  // namespace experiments
+}  // namespace longjump
