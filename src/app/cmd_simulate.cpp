@@ -16,6 +16,7 @@
 #include "dynamics/simulator.hpp"
 #include "io/motion_columns_discovery.hpp"
 #include "io/table.hpp"
+#include "io/trajectory_table.hpp"
 #include "model/workspace.hpp"
 
 namespace longjump::app {
@@ -172,45 +173,15 @@ void initialState(const Options& o, const Model& model, Eigen::VectorXd& q, Eige
 }
 
 /// The trajectory, plus world positions of every segment origin (joint centre) and named
-/// point so that plots need no kinematics of their own.
+/// point so that plots need no kinematics of their own (io/trajectory_table.hpp).
 Table trajectoryTable(const Model& model, const SimulationResult& r) {
-  std::vector<std::string> names = {"t", "phase"};
-  for (const auto& x : StateLayout(model).names()) names.push_back(x);
-  for (const char* c :
-       {"com_x", "com_y", "com_z", "com_vx", "com_vy", "com_vz", "grf_x", "grf_y", "grf_z"})
-    names.push_back(c);
-  const int base = static_cast<int>(names.size());
-  for (const auto& g : model.segments())
-    for (const char* a : {"_origin_x", "_origin_y", "_origin_z"}) names.push_back(g.name + a);
-  for (const auto& p : model.points())
-    for (const char* a : {"_x", "_y", "_z"}) names.push_back(p.name + a);
-  Eigen::MatrixXd data(r.samples.size(), names.size());
-  ModelWorkspace ws(model);
-  for (size_t i = 0; i < r.samples.size(); ++i) {
-    const auto& s = r.samples[i];
-    Eigen::RowVectorXd row(names.size());
-    row.head(base) << s.t, s.phase, s.q.transpose(), s.qdot.transpose(), s.tau.transpose(),
-        s.com.transpose(), s.com_velocity.transpose(), s.grf.transpose();
-    ws.setQ(s.q);
-    int c = base;
-    for (size_t g = 0; g < model.segments().size(); ++g, c += 3)
-      row.segment<3>(c) = ws.segmentOrigin(static_cast<int>(g)).transpose();
-    for (size_t p = 0; p < model.points().size(); ++p, c += 3)
-      row.segment<3>(c) = ws.pointPosition(static_cast<int>(p)).transpose();
-    data.row(i) = row;
-  }
-  Table t(names, data);
-  std::string tree = "segments:";
-  for (const auto& g : model.segments()) tree += " " + g.name + "<" + g.parent;
-  std::string points = "points:";
-  for (const auto& p : model.points()) points += " " + p.name + "@" + p.segment;
-  std::string legend = "phases:";
-  for (size_t k = 0; k < r.phases.size(); ++k)
-    legend += " " + std::to_string(k) + "=" + r.phases[k].phase.label();
-  t.comments = {"longjump simulate: " + model.name(), legend, tree, points,
-                "units: s, rad, m, rad/s, m/s, N m, N; grf is the ground reaction force on the "
-                "athlete; *_origin_* are joint centres, world frame"};
-  return t;
+  std::vector<TrajectoryRow> rows;
+  rows.reserve(r.samples.size());
+  for (const auto& s : r.samples)
+    rows.push_back({s.t, s.phase, s.q, s.qdot, s.tau, s.com, s.com_velocity, s.grf});
+  std::vector<std::string> labels;
+  for (const auto& p : r.phases) labels.push_back(p.phase.label());
+  return makeTrajectoryTable(model, rows, labels, "longjump simulate: " + model.name());
 }
 
 void printSimulation(const Model& model, const Options& o, const SimulationResult& r) {

@@ -50,6 +50,7 @@ void toEigen(const SimTK::Vector& in, Eigen::Ref<Eigen::VectorXd> out) {
 
 MultibodyDynamics::MultibodyDynamics(const Model& model)
     : ws_(model.createWorkspace()),
+      passiveAnkle_(model.passiveAnkle()),
       nq_(model.nq()),
       nact_(model.numActuated()),
       headSegment_(model.segmentIndex("head")),
@@ -77,8 +78,13 @@ void MultibodyDynamics::calcGeneralizedForce(const Eigen::Ref<const Eigen::Vecto
   force.setZero();
   const auto& act = model().actuatedDofs();
   for (int k = 0; k < nact_; ++k) force[act[k]] = tau[k];
-  if (const auto& rsp = model().passiveAnkle())
-    force[rsp->dof] += rsp->torque(q[rsp->dof], qdot[rsp->dof]);
+  if (passiveAnkle_) force[passiveAnkle_->dof] += passiveAnkle_->torque(q[passiveAnkle_->dof], qdot[passiveAnkle_->dof]);
+}
+
+void MultibodyDynamics::setPassiveAnkle(const PassiveSpringDamper& spring) {
+  LONGJUMP_ASSERT(passiveAnkle_ && spring.dof == passiveAnkle_->dof,
+                  "setPassiveAnkle: " + model().name() + " has no RSP ankle at that coordinate");
+  passiveAnkle_ = spring;
 }
 
 void MultibodyDynamics::setState(const Eigen::Ref<const Eigen::VectorXd>& q,
@@ -160,16 +166,25 @@ void MultibodyDynamics::calcTorqueJacobian(const ContactPoint* c,
                                            Eigen::Ref<Eigen::MatrixXd> dqddot,
                                            Eigen::MatrixXd* dlambda) {
   LONGJUMP_ASSERT(dqddot.rows() == nq_ && dqddot.cols() == nact_, "torque Jacobian size");
+  calcForceJacobian(c, q, model().actuatedDofs(), dqddot, dlambda);
+}
+
+void MultibodyDynamics::calcForceJacobian(const ContactPoint* c,
+                                          const Eigen::Ref<const Eigen::VectorXd>& q,
+                                          const std::vector<int>& dofs,
+                                          Eigen::Ref<Eigen::MatrixXd> dqddot,
+                                          Eigen::MatrixXd* dlambda) {
+  const int nd = static_cast<int>(dofs.size());
+  LONGJUMP_ASSERT(dqddot.rows() == nq_ && dqddot.cols() == nd, "force Jacobian size");
   ws_->setQ(q);
-  // One O(n^2) M^-1 beats nact O(n) solves for nact close to n.
+  // One O(n^2) M^-1 beats nd O(n) solves for nd close to n.
   ws_->matter().calcMInv(ws_->state(), s_->Minv);
   s_->Minv_e.resize(nq_, nq_);
   for (int i = 0; i < nq_; ++i)
     for (int j = 0; j < nq_; ++j) s_->Minv_e(i, j) = s_->Minv(i, j);
-  const auto& act = model().actuatedDofs();
-  for (int k = 0; k < nact_; ++k) dqddot.col(k) = s_->Minv_e.col(act[k]);
+  for (int k = 0; k < nd; ++k) dqddot.col(k) = s_->Minv_e.col(dofs[k]);
   if (!c) {
-    if (dlambda) dlambda->resize(0, nact_);
+    if (dlambda) dlambda->resize(0, nd);
     return;
   }
   const int m = c->size();
@@ -177,7 +192,7 @@ void MultibodyDynamics::calcTorqueJacobian(const ContactPoint* c,
   const auto G = s_->G.topRows(m);
   Eigen::MatrixXd MinvGT = s_->Minv_e * G.transpose();
   Eigen::MatrixXd S = G * MinvGT;
-  // lambda depends on tau through -(G M^-1 G^T)^-1 G M^-1 S tau.
+  // lambda depends on f through -(G M^-1 G^T)^-1 G M^-1 f.
   Eigen::MatrixXd dl = -S.ldlt().solve(G * dqddot);
   dqddot.noalias() += MinvGT * dl;
   if (dlambda) *dlambda = dl;
@@ -381,7 +396,7 @@ double MultibodyDynamics::calcGravitationalPotentialEnergy() {
   return model().totalMass() * model().description().gravity_m_s2 * centerOfMass().z();
 }
 double MultibodyDynamics::calcSpringPotentialEnergy() {
-  const auto& rsp = model().passiveAnkle();
+  const auto& rsp = passiveAnkle_;
   if (!rsp) return 0;
   double dq = ws_->state().getQ()[rsp->dof] - rsp->restAngle_rad;
   return 0.5 * rsp->stiffness_Nm_per_rad * dq * dq;

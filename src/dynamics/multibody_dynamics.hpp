@@ -10,6 +10,7 @@
 // complement on Simbody's O(n) operators (M^-1 products, the point's Jacobian and bias).
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -56,6 +57,12 @@ class MultibodyDynamics {
   int nq() const { return nq_; }
   int nact() const { return nact_; }
 
+  /// The RSP ankle's spring-damper this evaluator uses: the model's until set (an OCP that
+  /// estimates k, d or theta0 sets it per evaluation; per thread, as the evaluator).
+  const std::optional<PassiveSpringDamper>& passiveAnkle() const { return passiveAnkle_; }
+  /// Throws InternalError for a model without an RSP or another DOF.
+  void setPassiveAnkle(const PassiveSpringDamper& spring);
+
   /// Generalized applied force from the actuators and the passive RSP ankle (no gravity).
   void calcGeneralizedForce(const Eigen::Ref<const Eigen::VectorXd>& q,
                             const Eigen::Ref<const Eigen::VectorXd>& qdot,
@@ -82,6 +89,12 @@ class MultibodyDynamics {
   /// linearly. Also d lambda / d tau when `dlambda` is non-null.
   void calcTorqueJacobian(const ContactPoint* contact, const Eigen::Ref<const Eigen::VectorXd>& q,
                           Eigen::Ref<Eigen::MatrixXd> dqddot, Eigen::MatrixXd* dlambda = nullptr);
+  /// The same for a generalized force at any coordinates `dofs` (nq x dofs.size()): e.g. the
+  /// passive RSP ankle, whose torque depends on the spring's parameters (d qddot / d k =
+  /// this column times d tau_F / d k). Exact: qddot is affine in the generalized force.
+  void calcForceJacobian(const ContactPoint* contact, const Eigen::Ref<const Eigen::VectorXd>& q,
+                         const std::vector<int>& dofs, Eigen::Ref<Eigen::MatrixXd> dqddot,
+                         Eigen::MatrixXd* dlambda = nullptr);
 
   /// The whole Jacobian of qddot(q, qdot, tau) (each nq x ...): dtau analytic as in
   /// calcTorqueJacobian; the q and qdot columns by differences of the inverse-dynamics
@@ -164,6 +177,7 @@ class MultibodyDynamics {
                    Eigen::Ref<Eigen::VectorXd> r2);
 
   std::unique_ptr<ModelWorkspace> ws_;
+  std::optional<PassiveSpringDamper> passiveAnkle_;
   int nq_ = 0, nact_ = 0;
   int headSegment_ = -1;
   std::vector<bool> translational_;  // base translations: exact zero Jacobian columns

@@ -19,9 +19,16 @@ class LongJumpPhaseDynamics final : public ocp::PhaseDynamics {
  public:
   enum class Differences { Forward, Central };
 
-  /// Flight if `contactPoint` is empty, else single contact of that named point.
+  /// Flight if `contactPoint` is empty, else single contact of that named point. With
+  /// `springParameters` (a model with an RSP only) the RSP ankle's stiffness k, damping d and
+  /// rest angle theta0 (paper eq. springDamper) are the phase's three parameters, with exact
+  /// columns in fp; otherwise the model's values are fixed and there are none.
   LongJumpPhaseDynamics(Model model, std::optional<std::string> contactPoint,
-                        Differences differences = Differences::Forward);
+                        Differences differences = Differences::Forward,
+                        bool springParameters = false);
+
+  /// The names of the spring parameters, in order: k (N m/rad), d (N m s/rad), theta0 (rad).
+  static std::vector<std::string> springParameterNames();
 
   const Model& model() const { return model_; }
   const std::optional<ContactPoint>& contact() const { return contact_; }
@@ -29,6 +36,8 @@ class LongJumpPhaseDynamics final : public ocp::PhaseDynamics {
 
   int numStates() const override { return layout_.nx(); }
   int numControls() const override { return layout_.nact(); }
+  int numParameters() const override { return springParameters_ ? 3 : 0; }
+  std::vector<std::string> parameterNames() const override;
   std::vector<std::string> stateNames() const override;
   std::vector<std::string> controlNames() const override;
   std::unique_ptr<ocp::Workspace> createWorkspace() const override;
@@ -37,8 +46,14 @@ class LongJumpPhaseDynamics final : public ocp::PhaseDynamics {
   bool calcJacobian(ocp::Workspace& ws, double t, ocp::VectorIn x, ocp::VectorIn u, ocp::VectorIn p,
                     ocp::MatrixOut fx, ocp::MatrixOut fu, ocp::MatrixOut fp) const override;
 
-  /// The contact force (world components along the contact axes) at x; empty in flight.
-  void calcContactForce(ocp::Workspace& ws, ocp::VectorIn x, ocp::VectorOut lambda) const;
+  /// The contact force (world components along the contact axes) at x with the phase's
+  /// parameters p; empty in flight.
+  void calcContactForce(ocp::Workspace& ws, ocp::VectorIn x, ocp::VectorIn p,
+                        ocp::VectorOut lambda) const;
+  /// Its Jacobian (contact size x nx and x numParameters): d lambda / d tau analytic, the q
+  /// and qdot columns by forward differences of the KKT solve, the spring parameters exact.
+  void calcContactForceJacobian(ocp::Workspace& ws, ocp::VectorIn x, ocp::VectorIn p,
+                                ocp::MatrixOut dx, ocp::MatrixOut dp) const;
   /// The per-thread evaluator behind a workspace created by this object.
   static MultibodyDynamics& dynamicsOf(ocp::Workspace& ws);
 
@@ -47,6 +62,12 @@ class LongJumpPhaseDynamics final : public ocp::PhaseDynamics {
   std::optional<ContactPoint> contact_;
   StateLayout layout_;
   Differences differences_;
+  bool springParameters_ = false;
+  /// Sets the evaluator's spring-damper from p (when the phase has the parameters).
+  void applyParameters(MultibodyDynamics& dyn, ocp::VectorIn p) const;
+  /// d qddot / d p (nq x 3) at x, from the passive coordinate's force column.
+  void calcParameterJacobian(MultibodyDynamics& dyn, ocp::VectorIn x, ocp::VectorIn p,
+                             Eigen::Ref<Eigen::MatrixXd> dqddot, Eigen::MatrixXd* dlambda) const;
 };
 
 /// Touchdown of a named point: q unchanged, qdot through the inelastic impact map

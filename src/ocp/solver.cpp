@@ -128,7 +128,12 @@ class OcpNlp final : public Nlp {
     iterations = info.iteration;
     last = info;
     if (opt_.progress) printProgress(*opt_.progress, info);
-    if (!opt_.checkpointFile.empty() && haveDerivs_) writeCheckpoint(info);
+    if (!opt_.checkpointFile.empty() && haveDerivs_ &&
+        info.iteration % std::max(1, opt_.checkpointEvery) == 0 && !writeCheckpoint(info) &&
+        opt_.checkpointFailureStops) {
+      stopReason = SolveStatus::Failed;
+      return false;
+    }
     if (opt_.onIteration && !opt_.onIteration(info)) {
       stopReason = SolveStatus::Interrupted;
       return false;
@@ -150,6 +155,7 @@ class OcpNlp final : public Nlp {
   SolveStatus stopReason = SolveStatus::Failed;
   double hessianSeconds = 0;
   std::string lastEvaluationError;
+  std::string checkpointError;
   bool haveDerivs_ = false;
   Eigen::VectorXd derivZ_;
 
@@ -158,18 +164,21 @@ class OcpNlp final : public Nlp {
     char buf[200];
     if (info.iteration == 0 || linesPrinted_ % 25 == 0) {
       os << " iter   objective      inf_pr   inf_du  lg(mu)  ||d||    alpha_du alpha_pr ls"
-            "   time[s]\n";
+            "   time[s]  s/iter\n";
     }
     std::snprintf(
-        buf, sizeof buf, "%4d%s %14.7e  %7.1e  %7.1e  %5.1f  %7.1e  %7.1e  %7.1e %2d %9.2f\n",
+        buf, sizeof buf, "%4d%s %14.7e  %7.1e  %7.1e  %5.1f  %7.1e  %7.1e  %7.1e %2d %9.2f %7.3f\n",
         info.iteration, info.restoration ? "r" : " ", info.objective, info.primalInfeasibility,
         info.dualInfeasibility, info.mu > 0 ? std::log10(info.mu) : -99.0, info.stepNorm,
-        info.alphaDual, info.alphaPrimal, info.lineSearchTrials, info.seconds);
+        info.alphaDual, info.alphaPrimal, info.lineSearchTrials, info.seconds,
+        info.seconds - lastProgressSeconds_);
+    lastProgressSeconds_ = info.seconds;
     os << buf << std::flush;
     ++linesPrinted_;
   }
 
-  void writeCheckpoint(const IterationInfo& info) {
+  double lastProgressSeconds_ = 0;
+  bool writeCheckpoint(const IterationInfo& info) {
     try {
       // Primal values and the barrier parameter (Ipopt 3.11 gives no multipliers in TNLP
       // form during the solve; the final iterate written by solve() has them).
@@ -179,8 +188,11 @@ class OcpNlp final : public Nlp {
                   {{"iteration", info.iteration},
                    {"objective", info.objective},
                    {"status", "in progress"}});
+      return true;
     } catch (const std::exception& e) {
-      if (opt_.progress) *opt_.progress << "warning: checkpoint not written: " << e.what() << "\n";
+      checkpointError = std::string("checkpoint not written: ") + e.what();
+      if (opt_.progress) *opt_.progress << "warning: " << checkpointError << "\n";
+      return false;
     }
   }
 
@@ -312,6 +324,8 @@ SolveResult Solver::solve(const Iterate& guess) {
   }
   if (!ocpNlp.lastEvaluationError.empty() && r.status == SolveStatus::EvaluationError)
     r.statusText += ": " + ocpNlp.lastEvaluationError;
+  if (!ocpNlp.checkpointError.empty() && r.status == SolveStatus::Failed)
+    r.statusText += ": " + ocpNlp.checkpointError;
   r.dualInfeasibility = ocpNlp.last.dualInfeasibility;
   r.evaluation = nlp.stats();
   try {

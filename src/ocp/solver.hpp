@@ -49,8 +49,13 @@ struct SolverOptions {
   std::map<std::string, std::string> ipoptStringOptions;
   std::map<std::string, double> ipoptNumericOptions;
   std::map<std::string, int> ipoptIntegerOptions;
-  /// Rewritten (atomically) with the current iterate at every iteration when not empty.
+  /// Rewritten (atomically) with the current iterate every checkpointEvery iterations when
+  /// not empty, and with the final iterate at the end.
   std::filesystem::path checkpointFile;
+  int checkpointEvery = 1;
+  /// A checkpoint that cannot be written stops the solve (status Failed, the reason in
+  /// statusText) instead of only warning: for runs that promise a resumable checkpoint.
+  bool checkpointFailureStops = false;
   /// Called at every iteration; return false to stop (status Interrupted).
   std::function<bool(const IterationInfo&)> onIteration;
   /// Polled at every iteration (e.g. set from a SIGINT handler); true stops the solve.

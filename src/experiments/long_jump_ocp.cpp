@@ -1,0 +1,470 @@
+#include "experiments/long_jump_ocp.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "common/error.hpp"
+#include "common/strings.hpp"
+#include "experiments/ocp_functions.hpp"
+#include "model/state_layout.hpp"
+
+namespace longjump::experiments {
+
+namespace {
+
+constexpr double kGravity_m_s2 = 9.81;
+
+/// "right" / "left" for a point: its name's _r/_l suffix, else the side of the first segment
+/// up its chain that has one (the RSP's tip sits on the prosthesis below the stump).
+std::string sideOf(const Model& model, const std::string& point) {
+  auto suffix = [](const std::string& s) -> std::string {
+    if (s.size() > 2 && s.compare(s.size() - 2, 2, "_r") == 0) return "right";
+    if (s.size() > 2 && s.compare(s.size() - 2, 2, "_l") == 0) return "left";
+    return "";
+  };
+  if (std::string s = suffix(point); !s.empty()) return s;
+  std::string segment = model.points()[model.pointIndex(point)].segment;
+  while (!segment.empty()) {
+    if (std::string s = suffix(segment); !s.empty()) return s;
+    segment = model.segments()[model.segmentIndex(segment)].parent;
+  }
+  return "";
+}
+
+bool isGroundPoint(const std::string& name) {
+  for (const char* prefix : {"toe_", "heel_", "hallux_", "hand_"})
+    if (name.rfind(prefix, 0) == 0) return true;
+  return name == "rsp_tip";
+}
+
+std::string phaseKey(int specIndex, const std::string& field) {
+  return "phases." + std::to_string(specIndex + 1) + (field.empty() ? "" : "." + field);
+}
+
+/// The OCP phases of the experiment's sequence: touchdowns fold into the next contact.
+std::vector<ComposedPhase> ocpPhases(const ExperimentSpec& spec) {
+  std::vector<ComposedPhase> out;
+  std::string pendingTouchdown;
+  for (size_t i = 0; i < spec.phases.size(); ++i) {
+    const ExperimentPhase& ph = spec.phases[i];
+    if (ph.kind == PhaseKind::Touchdown) {
+      pendingTouchdown = ph.point;
+      continue;
+    }
+    ComposedPhase c;
+    c.name = ph.name;
+    c.kind = ph.kind;
+    c.point = ph.point;
+    c.specIndex = static_cast<int>(i);
+    c.touchdownPoint = pendingTouchdown;
+    pendingTouchdown.clear();
+    out.push_back(c);
+  }
+  return out;
+}
+
+/// The reference's boundaries of every OCP phase: contact phases take their contact event
+/// (consecutive contacts joined by a touchdown, e.g. ball then hallux, share one event and
+/// split it evenly), flights fill the gaps, the window bounds the first and last.
+void assignReferenceTimes(const ExperimentSpec& spec, const Model& model,
+                          const ReferenceMotion& ref, std::vector<ComposedPhase>& phases) {
+  const std::string src = spec.source.string();
+  const double t0 = spec.reference.start_s, t1 = spec.reference.end_s;
+  // Groups of consecutive contact phases, each matched to the next contact event.
+  std::vector<std::vector<int>> groups;
+  for (size_t i = 0; i < phases.size(); ++i) {
+    if (phases[i].kind != PhaseKind::Contact) continue;
+    const bool continues = i > 0 && phases[i - 1].kind == PhaseKind::Contact;
+    if (continues)
+      groups.back().push_back(static_cast<int>(i));
+    else
+      groups.push_back({static_cast<int>(i)});
+  }
+  if (groups.size() > ref.contacts.size()) {
+    std::vector<std::string> found;
+    for (const ContactEvent& e : ref.contacts)
+      found.push_back(e.side + " " + formatNumber(e.start_s) + "-" + formatNumber(e.end_s) +
+                      " s (" + e.source + ")");
+    throw InputError(src, "phases",
+                     std::to_string(groups.size()) + " contacts in the phase sequence, but the " +
+                         "reference has " + std::to_string(ref.contacts.size()) + " in " +
+                         formatNumber(t0) + "-" + formatNumber(t1) + " s" +
+                         (found.empty() ? "" : ": " + join(found, "; ")));
+  }
+  for (size_t g = 0; g < groups.size(); ++g) {
+    const ContactEvent& e = ref.contacts[g];
+    const double s = std::max(e.start_s, t0), end = std::min(e.end_s, t1);
+    const int n = static_cast<int>(groups[g].size());
+    for (int k = 0; k < n; ++k) {
+      ComposedPhase& c = phases[groups[g][k]];
+      const std::string side = sideOf(model, c.point);
+      if (!e.side.empty() && !side.empty() && side != e.side)
+        throw InputError(src, phaseKey(c.specIndex, "point"),
+                         "contact " + std::to_string(g + 1) + " of the sequence is on the " + side +
+                             " (" + c.point + "), but the reference's contact " +
+                             std::to_string(g + 1) + " is " + e.side + " (" + e.source + ", " +
+                             formatNumber(e.start_s) + " s)");
+      c.contactIndex = static_cast<int>(g);
+      c.refStart_s = s + (end - s) * k / n;
+      c.refEnd_s = s + (end - s) * (k + 1) / n;
+    }
+  }
+  for (size_t i = 0; i < phases.size(); ++i) {
+    ComposedPhase& c = phases[i];
+    if (c.kind == PhaseKind::Contact) continue;
+    c.refStart_s = i == 0 ? t0 : phases[i - 1].refEnd_s;
+    c.refEnd_s = t1;
+    for (size_t j = i + 1; j < phases.size(); ++j)
+      if (phases[j].kind == PhaseKind::Contact) {
+        c.refEnd_s = phases[j].refStart_s;
+        break;
+      }
+  }
+  if (phases.front().kind == PhaseKind::Contact && phases.front().refStart_s > t0 + 1e-9)
+    throw InputError(src, phaseKey(phases.front().specIndex, ""),
+                     "the sequence starts with a contact, but the reference's first contact "
+                     "starts at " +
+                         formatNumber(phases.front().refStart_s) + " s, after the window's start " +
+                         formatNumber(t0) + " s: start the window there or begin with a flight");
+  for (const ComposedPhase& c : phases)
+    if (!(c.refEnd_s - c.refStart_s > 1e-4))
+      throw InputError(src, phaseKey(c.specIndex, ""),
+                       "phase " + c.name + " has no time in the reference (" +
+                           formatNumber(c.refStart_s) + "-" + formatNumber(c.refEnd_s) +
+                           " s): check reference.start_s/end_s against its contacts");
+}
+
+Eigen::VectorXd trackingWeights(const ExperimentSpec& spec, const Model& model) {
+  const ObjectiveSpec& o = spec.objective;
+  Eigen::VectorXd w(model.nq());
+  for (int i = 0; i < model.nq(); ++i) {
+    const DofInfo& d = model.dofs()[i];
+    double scale = d.kind == DofKind::Translational ? o.translationScale_m : o.rotationScale_rad;
+    if (auto it = o.dofScale.find(d.name); it != o.dofScale.end()) scale = it->second;
+    w[i] = std::sqrt(o.trackingWeight) / scale;
+  }
+  return w;
+}
+
+std::vector<int> range(int from, int to) {  // [from, to)
+  std::vector<int> out;
+  for (int k = from; k < to; ++k) out.push_back(k);
+  return out;
+}
+
+}  // namespace
+
+LongJumpOcp composeLongJumpOcp(const ExperimentSpec& spec, const Model& model,
+                               const std::shared_ptr<const ReferenceMotion>& reference) {
+  LONGJUMP_ASSERT(reference, "composeLongJumpOcp needs a reference");
+  const std::string src = spec.source.string();
+  LongJumpOcp out;
+  out.phases = ocpPhases(spec);
+  if (out.phases.empty())
+    throw InputError(src, "phases", "the sequence has no flight or contact phase");
+  assignReferenceTimes(spec, model, *reference, out.phases);
+  out.trackingWeights = trackingWeights(spec, model);
+
+  const StateLayout L(model);
+  const int nq = L.nq(), nx = L.nx(), nu = L.nact();
+  ocp::Problem& P = out.problem;
+  P.name = spec.name;
+  P.initialTime = spec.reference.start_s;
+  P.integrator.method = spec.solver.integrator;
+  P.integrator.relativeTolerance = spec.solver.relativeTolerance;
+  P.integrator.absoluteTolerance = spec.solver.relativeTolerance;
+
+  // Parameters: the RSP's spring when any of them is estimated (the fixed ones then sit at
+  // lower = upper); otherwise the model's values are built into the dynamics.
+  bool estimateSpring = false;
+  std::vector<double> guesses;
+  for (const auto& [name, p] : spec.parameters) estimateSpring |= p.estimate;
+  if (estimateSpring) {
+    const PassiveSpringDamper& rsp = *model.passiveAnkle();
+    const double defaults[] = {rsp.stiffness_Nm_per_rad, rsp.damping_Nms_per_rad,
+                               rsp.restAngle_rad};
+    const double scales[] = {1000.0, 10.0, 0.1};
+    const auto names = LongJumpPhaseDynamics::springParameterNames();
+    out.springParameterOffset = 0;
+    for (int i = 0; i < 3; ++i) {
+      ocp::Parameter par;
+      par.name = names[i];
+      par.scale = scales[i];
+      par.lower = par.upper = defaults[i];
+      double guess = defaults[i];
+      if (auto it = spec.parameters.find(names[i]); it != spec.parameters.end()) {
+        par.lower = par.upper = guess = it->second.value;
+        if (it->second.estimate) {
+          par.lower = it->second.bounds.lower;
+          par.upper = it->second.bounds.upper;
+        }
+      }
+      P.parameters.push_back(par);
+      guesses.push_back(guess);
+    }
+  }
+  out.parameterGuess = Eigen::Map<Eigen::VectorXd>(guesses.data(), guesses.size());
+
+  auto flight = std::make_shared<const LongJumpPhaseDynamics>(
+      model, std::nullopt, LongJumpPhaseDynamics::Differences::Forward, estimateSpring);
+  std::vector<int> parameterMap;
+  if (estimateSpring) parameterMap = {0, 1, 2};
+
+  // Typical values (as in `bench ocp`): speeds 10, torques 100, torque rates 1000.
+  Eigen::VectorXd xScale = Eigen::VectorXd::Ones(nx);
+  L.qdot(xScale).setConstant(10.0);
+  L.tau(xScale).setConstant(100.0);
+  const Eigen::VectorXd uScale = Eigen::VectorXd::Constant(nu, 1000.0);
+
+  // Bounds: the model's ranges, widened to hold the reference over the window (a
+  // reconstruction must not be kept from its reference by our model's anatomical limits).
+  Eigen::VectorXd xLower(nx), xUpper(nx);
+  L.q(xLower) = model.lowerBounds();
+  L.q(xUpper) = model.upperBounds();
+  {
+    const ReferenceMotion& r = *reference;
+    for (int k = 0; k < r.time.size(); ++k) {
+      if (r.time[k] < spec.reference.start_s - 0.05 || r.time[k] > spec.reference.end_s + 0.05)
+        continue;
+      for (int i = 0; i < nq; ++i) {
+        xLower[i] = std::min(xLower[i], r.q(k, i) - 0.05);
+        xUpper[i] = std::max(xUpper[i], r.q(k, i) + 0.05);
+      }
+    }
+  }
+  for (int i = 0; i < nq; ++i) {
+    const bool translation = model.dofs()[i].kind == DofKind::Translational;
+    L.qdot(xLower)[i] = translation ? -20.0 : -50.0;
+    L.qdot(xUpper)[i] = translation ? 20.0 : 50.0;
+  }
+  L.tau(xLower).setConstant(-spec.constraints.torqueLimit_Nm);
+  L.tau(xUpper).setConstant(spec.constraints.torqueLimit_Nm);
+  const Eigen::VectorXd uLimit = Eigen::VectorXd::Constant(nu, spec.constraints.torqueRateLimit_Nm_per_s);
+
+  // Points held above the ground.
+  std::vector<std::string> groundPoints = spec.constraints.aboveGround;
+  const bool defaultGroundPoints = groundPoints.empty();
+  if (defaultGroundPoints)
+    for (const PointInfo& p : model.points())
+      if (isGroundPoint(p.name)) groundPoints.push_back(p.name);
+
+  auto tracking = std::make_shared<const TrackingResidual>(
+      model, std::shared_ptr<const CubicSplineSet>(reference, &reference->spline),
+      out.trackingWeights);
+  auto control = std::make_shared<const ControlResidual>(L);
+  const double bodyWeight_N = model.totalMass() * kGravity_m_s2;
+
+  // The take-off: the last contact that a flight follows.
+  int takeoff = -1;
+  for (size_t i = 0; i + 1 < out.phases.size(); ++i)
+    if (out.phases[i].kind == PhaseKind::Contact && out.phases[i + 1].kind == PhaseKind::Flight)
+      takeoff = static_cast<int>(i);
+
+  const int np = static_cast<int>(out.phases.size());
+  for (int i = 0; i < np; ++i) {
+    ComposedPhase& c = out.phases[i];
+    const ExperimentPhase& ps = spec.phases[c.specIndex];
+    const bool contact = c.kind == PhaseKind::Contact;
+    c.dynamics = contact ? std::make_shared<const LongJumpPhaseDynamics>(
+                               model, c.point, LongJumpPhaseDynamics::Differences::Forward,
+                               estimateSpring)
+                         : flight;
+    ocp::Phase ph;
+    ph.name = c.name;
+    ph.dynamics = c.dynamics;
+    ph.numIntervals = ps.intervals;
+    ph.controlType = spec.solver.controls == "constant" ? ocp::ControlType::PiecewiseConstant
+                                                        : ocp::ControlType::PiecewiseLinear;
+    const double refDuration = c.refEnd_s - c.refStart_s;
+    if (ps.duration_s) {
+      ph.duration.lower = ps.duration_s->lower;
+      ph.duration.upper = ps.duration_s->upper;
+    } else {
+      ph.duration.lower = refDuration * ps.durationFactor.lower;
+      ph.duration.upper = refDuration * ps.durationFactor.upper;
+    }
+    ph.duration.scale = refDuration;
+    ph.stateScale = xScale;
+    ph.controlScale = uScale;
+    ph.stateBounds = ocp::Bounds::between(xLower, xUpper);
+    ph.controlBounds = ocp::Bounds::between(-uLimit, uLimit);
+    ph.parameterMap = parameterMap;
+    const int N = ps.intervals;
+    const std::vector<int> allButLast = range(0, N);
+
+    // The touchdown that ends this phase (into the next one), if any.
+    const std::string endTouchdown = i + 1 < np ? out.phases[i + 1].touchdownPoint : "";
+
+    // Points above the ground (not the phase's own contact point; a ball contact lets the
+    // hallux of the same foot go where a rigid forefoot takes it).
+    std::vector<PointComponent> above, aboveButLast;
+    for (const std::string& p : groundPoints) {
+      if (contact && p == c.point) continue;
+      if (defaultGroundPoints && contact && p.rfind("hallux_", 0) == 0 &&
+          sideOf(model, p) == sideOf(model, c.point))
+        continue;
+      (p == endTouchdown ? aboveButLast : above).push_back({p, false, 2});
+    }
+    auto addAbove = [&](const std::vector<PointComponent>& comps, const std::string& name,
+                        std::vector<int> nodes) {
+      if (comps.empty()) return;
+      ocp::PathConstraint pc;
+      pc.name = name;
+      pc.function = std::make_shared<const PointKinematics>(model, comps);
+      pc.scale = Eigen::VectorXd::Constant(static_cast<int>(comps.size()), 0.1);
+      pc.nodes = std::move(nodes);
+      ph.pathConstraints.push_back(pc);
+    };
+    addAbove(above, "above_ground", {});
+    addAbove(aboveButLast, "above_ground_before_touchdown", allButLast);
+
+    if (!endTouchdown.empty() &&
+        (spec.constraints.touchdownHeight || spec.constraints.touchdownVelocity)) {
+      std::vector<PointComponent> comps;
+      std::vector<double> lo, hi, sc;
+      if (spec.constraints.touchdownHeight) {
+        comps.push_back({endTouchdown, false, 2});
+        lo.push_back(0);
+        hi.push_back(0);
+        sc.push_back(0.1);
+      }
+      if (spec.constraints.touchdownVelocity) {
+        comps.push_back({endTouchdown, true, 2});
+        lo.push_back(-ocp::kInf);
+        hi.push_back(0);
+        sc.push_back(1.0);
+      }
+      ocp::PathConstraint pc;
+      pc.name = "touchdown_" + endTouchdown;
+      pc.function = std::make_shared<const PointKinematics>(model, comps);
+      pc.lower = Eigen::Map<Eigen::VectorXd>(lo.data(), lo.size());
+      pc.upper = Eigen::Map<Eigen::VectorXd>(hi.data(), hi.size());
+      pc.scale = Eigen::Map<Eigen::VectorXd>(sc.data(), sc.size());
+      pc.nodes = {-1};
+      ph.pathConstraints.push_back(pc);
+    }
+
+    if (contact && c.touchdownPoint.empty()) {
+      // A sequence that starts in contact: the point on the ground and at rest.
+      std::vector<PointComponent> comps = {{c.point, false, 2}};
+      for (int axis : c.dynamics->contact()->axes) comps.push_back({c.point, true, axis});
+      ocp::PathConstraint pc;
+      pc.name = "initial_contact_" + c.point;
+      pc.function = std::make_shared<const PointKinematics>(model, comps);
+      pc.lower = pc.upper = Eigen::VectorXd::Zero(static_cast<int>(comps.size()));
+      pc.nodes = {0};
+      ph.pathConstraints.push_back(pc);
+    }
+
+    if (contact) {
+      const bool liftoff = spec.constraints.liftoffZeroForce && i + 1 < np &&
+                           out.phases[i + 1].kind == PhaseKind::Flight;
+      auto force = std::make_shared<const VerticalContactForce>(c.dynamics, parameterMap);
+      if (spec.constraints.grfNonNegative) {
+        ocp::PathConstraint pc;
+        pc.name = "grf_nonnegative";
+        pc.function = force;
+        pc.scale = Eigen::VectorXd::Constant(1, bodyWeight_N);
+        if (liftoff) pc.nodes = allButLast;  // the last node is the equality below
+        ph.pathConstraints.push_back(pc);
+      }
+      if (liftoff) {
+        ocp::PathConstraint pc;
+        pc.name = "liftoff_zero_force";
+        pc.function = force;
+        pc.lower = pc.upper = Eigen::VectorXd::Zero(1);
+        pc.scale = Eigen::VectorXd::Constant(1, bodyWeight_N);
+        pc.nodes = {-1};
+        ph.pathConstraints.push_back(pc);
+      }
+      if (spec.constraints.takeoffBehindBoard && i == takeoff) {
+        ocp::PathConstraint pc;
+        pc.name = "takeoff_behind_board";
+        pc.function = std::make_shared<const PointKinematics>(
+            model, std::vector<PointComponent>{{c.point, false, 0}});
+        pc.lower = Eigen::VectorXd::Constant(1, -ocp::kInf);
+        pc.upper = Eigen::VectorXd::Constant(1, spec.constraints.boardX_m);
+        pc.nodes = {0};
+        ph.pathConstraints.push_back(pc);
+      }
+    }
+
+    // Objective: tracking at every node once, control regularisation at every node.
+    std::vector<int> tracked = i == 0 ? range(0, N + 1) : range(1, N + 1);
+    out.trackedNodes.push_back(tracked);
+    if (spec.objective.trackingWeight > 0) {
+      ocp::LeastSquaresTerm t;
+      t.name = "tracking";
+      t.residual = tracking;
+      t.nodes = tracked;
+      ph.leastSquaresTerms.push_back(t);
+    }
+    if (spec.objective.controlWeight > 0) {
+      ocp::LeastSquaresTerm t;
+      t.name = "control";
+      t.weight = 2 * spec.objective.controlWeight;  // weight/2 |u|^2 = gamma_u |u|^2
+      t.residual = control;
+      ph.leastSquaresTerms.push_back(t);
+    }
+    P.phases.push_back(std::move(ph));
+  }
+
+  for (int i = 0; i + 1 < np; ++i) {
+    ocp::Transition t;
+    const std::string& td = out.phases[i + 1].touchdownPoint;
+    t.name = td.empty() ? "liftoff" : "touchdown_" + td;
+    if (!td.empty()) t.map = std::make_shared<const TouchdownImpactMap>(model, td);
+    P.transitions.push_back(t);
+  }
+  return out;
+}
+
+ocp::Iterate guessFromReference(const LongJumpOcp& ocp, const ReferenceMotion& ref) {
+  const ocp::Problem& P = ocp.problem;
+  const Model& model = ocp.phases.front().dynamics->model();
+  const StateLayout L(model);
+  const int nu = L.nact();
+  auto torqueAt = [&](double t) -> Eigen::VectorXd {
+    Eigen::VectorXd tau = Eigen::VectorXd::Zero(nu);
+    const Eigen::VectorXd& T = ref.torqueTime;
+    if (T.size() == 0) return tau;
+    if (t <= T[0]) return ref.torques.row(0).transpose();
+    if (t >= T[T.size() - 1]) return ref.torques.row(T.size() - 1).transpose();
+    const int k = static_cast<int>(std::upper_bound(T.data(), T.data() + T.size(), t) - T.data()) - 1;
+    const double a = (t - T[k]) / (T[k + 1] - T[k]);
+    return ((1 - a) * ref.torques.row(k) + a * ref.torques.row(k + 1)).transpose();
+  };
+  std::vector<ocp::PhaseTrajectory> trajectories;
+  std::vector<double> durations;
+  for (size_t i = 0; i < ocp.phases.size(); ++i) {
+    const ComposedPhase& c = ocp.phases[i];
+    const ocp::Duration& d = P.phases[i].duration;
+    const double duration = std::clamp(c.refEnd_s - c.refStart_s, d.lower, d.upper);
+    durations.push_back(duration);
+    const int K = std::max(3, static_cast<int>(std::ceil(duration / 0.002)) + 1);
+    ocp::PhaseTrajectory tr;
+    tr.times.resize(K);
+    tr.states.resize(L.nx(), K);
+    tr.controls.resize(nu, K);
+    for (int k = 0; k < K; ++k) {
+      const double rel = duration * k / (K - 1);
+      const double t = c.refStart_s + (c.refEnd_s - c.refStart_s) * k / (K - 1);
+      tr.times[k] = rel;
+      Eigen::VectorXd x(L.nx());
+      L.q(x) = ref.spline.value(t);
+      L.qdot(x) = ref.spline.derivative(t);
+      L.tau(x) = torqueAt(t);
+      tr.states.col(k) = x;
+      constexpr double h = 0.01;  // ID torques are noisy: a 20 ms difference for dtau/dt
+      tr.controls.col(k) = (torqueAt(t + h) - torqueAt(t - h)) / (2 * h);
+    }
+    trajectories.push_back(std::move(tr));
+  }
+  Eigen::VectorXd parameters = ocp.parameterGuess;
+  for (size_t i = 0; i < P.parameters.size(); ++i)
+    parameters[i] = std::clamp(parameters[i], P.parameters[i].lower, P.parameters[i].upper);
+  return ocp::guessFromTrajectories(P, trajectories, durations, parameters);
+}
+
+}  // namespace longjump::experiments

@@ -1,0 +1,186 @@
+#include "experiments/ocp_functions.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/error.hpp"
+#include "common/spline.hpp"
+#include "model/workspace.hpp"
+
+namespace longjump {
+
+// --- tracking ---------------------------------------------------------------------------
+
+TrackingResidual::TrackingResidual(const Model& model,
+                                   std::shared_ptr<const CubicSplineSet> reference,
+                                   Eigen::VectorXd weights)
+    : layout_(model), reference_(std::move(reference)), weights_(std::move(weights)) {
+  LONGJUMP_ASSERT(reference_ && reference_->size() == model.nq(), "reference spline size");
+  LONGJUMP_ASSERT(weights_.size() == model.nq(), "tracking weight size");
+  for (const DofInfo& d : model.dofs()) names_.push_back(d.name);
+}
+
+void TrackingResidual::calc(ocp::Workspace&, const ocp::NodePoint& at, ocp::VectorIn x,
+                            ocp::VectorIn, ocp::VectorIn, ocp::VectorOut out) const {
+  out = weights_.cwiseProduct(layout_.q(x) - reference_->value(at.t));
+}
+
+bool TrackingResidual::calcJacobian(ocp::Workspace&, const ocp::NodePoint&, ocp::VectorIn,
+                                    ocp::VectorIn, ocp::VectorIn, ocp::MatrixOut gx,
+                                    ocp::MatrixOut, ocp::MatrixOut) const {
+  for (int i = 0; i < layout_.nq(); ++i) gx(i, layout_.qOffset() + i) = weights_[i];
+  return true;
+}
+
+// --- control regularisation -------------------------------------------------------------
+
+ControlResidual::ControlResidual(const StateLayout& layout) : layout_(layout) {}
+
+void ControlResidual::calc(ocp::Workspace&, const ocp::NodePoint&, ocp::VectorIn, ocp::VectorIn u,
+                           ocp::VectorIn, ocp::VectorOut out) const {
+  out = u;
+}
+
+bool ControlResidual::calcJacobian(ocp::Workspace&, const ocp::NodePoint&, ocp::VectorIn,
+                                   ocp::VectorIn, ocp::VectorIn, ocp::MatrixOut, ocp::MatrixOut gu,
+                                   ocp::MatrixOut) const {
+  gu.setIdentity();
+  return true;
+}
+
+// --- contact force ----------------------------------------------------------------------
+
+VerticalContactForce::VerticalContactForce(std::shared_ptr<const LongJumpPhaseDynamics> contact,
+                                           std::vector<int> parameterMap)
+    : contact_(std::move(contact)), parameterMap_(std::move(parameterMap)) {
+  LONGJUMP_ASSERT(contact_ && contact_->contact(), "VerticalContactForce needs a contact phase");
+  const auto& axes = contact_->contact()->axes;
+  zRow_ = static_cast<int>(std::find(axes.begin(), axes.end(), 2) - axes.begin());
+  LONGJUMP_ASSERT(zRow_ < static_cast<int>(axes.size()), "contact without a vertical axis");
+  LONGJUMP_ASSERT(static_cast<int>(parameterMap_.size()) == contact_->numParameters(),
+                  "contact force parameter map size");
+}
+
+std::vector<std::string> VerticalContactForce::outputNames() const {
+  return {contact_->contact()->name + "_grf_z"};
+}
+
+std::unique_ptr<ocp::Workspace> VerticalContactForce::createWorkspace() const {
+  return contact_->createWorkspace();
+}
+
+namespace {
+Eigen::VectorXd phaseParameters(const std::vector<int>& map, ocp::VectorIn p) {
+  Eigen::VectorXd out(map.size());
+  for (size_t i = 0; i < map.size(); ++i) out[i] = p[map[i]];
+  return out;
+}
+}  // namespace
+
+void VerticalContactForce::calc(ocp::Workspace& ws, const ocp::NodePoint&, ocp::VectorIn x,
+                                ocp::VectorIn, ocp::VectorIn p, ocp::VectorOut out) const {
+  Eigen::VectorXd lambda(contact_->contact()->size());
+  contact_->calcContactForce(ws, x, phaseParameters(parameterMap_, p), lambda);
+  out[0] = lambda[zRow_];
+}
+
+bool VerticalContactForce::calcJacobian(ocp::Workspace& ws, const ocp::NodePoint&, ocp::VectorIn x,
+                                        ocp::VectorIn, ocp::VectorIn p, ocp::MatrixOut gx,
+                                        ocp::MatrixOut, ocp::MatrixOut gp) const {
+  const int m = contact_->contact()->size();
+  Eigen::MatrixXd dx(m, x.size()), dp(m, parameterMap_.size());
+  dx.setZero();
+  dp.setZero();
+  contact_->calcContactForceJacobian(ws, x, phaseParameters(parameterMap_, p), dx, dp);
+  gx = dx.row(zRow_);
+  for (size_t i = 0; i < parameterMap_.size(); ++i) gp(0, parameterMap_[i]) += dp(zRow_, i);
+  return true;
+}
+
+// --- point kinematics -------------------------------------------------------------------
+
+std::string PointComponent::name() const {
+  static const char* const axisName[] = {"x", "y", "z"};
+  return point + (velocity ? "_v" : "_") + axisName[axis];
+}
+
+namespace {
+struct KinematicsWorkspace final : ocp::Workspace {
+  explicit KinematicsWorkspace(const Model& m) : ws(m) {}
+  ModelWorkspace ws;
+};
+KinematicsWorkspace& kinematicsWorkspace(ocp::Workspace& ws) {
+  auto* k = dynamic_cast<KinematicsWorkspace*>(&ws);
+  LONGJUMP_ASSERT(k, "workspace was not created by PointKinematics");
+  return *k;
+}
+}  // namespace
+
+PointKinematics::PointKinematics(const Model& model, std::vector<PointComponent> components)
+    : model_(model), layout_(model), components_(std::move(components)) {
+  for (const PointComponent& c : components_) {
+    LONGJUMP_ASSERT(c.axis >= 0 && c.axis < 3, "point component axis");
+    pointIndex_.push_back(model_.pointIndex(c.point));
+  }
+}
+
+std::vector<std::string> PointKinematics::outputNames() const {
+  std::vector<std::string> out;
+  for (const PointComponent& c : components_) out.push_back(c.name());
+  return out;
+}
+
+std::unique_ptr<ocp::Workspace> PointKinematics::createWorkspace() const {
+  return std::make_unique<KinematicsWorkspace>(model_);
+}
+
+void PointKinematics::calc(ocp::Workspace& wsBase, const ocp::NodePoint&, ocp::VectorIn x,
+                           ocp::VectorIn, ocp::VectorIn, ocp::VectorOut out) const {
+  ModelWorkspace& ws = kinematicsWorkspace(wsBase).ws;
+  ws.setState(layout_.q(x), layout_.qdot(x));
+  for (size_t i = 0; i < components_.size(); ++i) {
+    const PointComponent& c = components_[i];
+    out[i] = c.velocity ? ws.pointVelocity(pointIndex_[i])[c.axis]
+                        : ws.pointPosition(pointIndex_[i])[c.axis];
+  }
+}
+
+bool PointKinematics::calcJacobian(ocp::Workspace& wsBase, const ocp::NodePoint&, ocp::VectorIn x,
+                                   ocp::VectorIn, ocp::VectorIn, ocp::MatrixOut gx, ocp::MatrixOut,
+                                   ocp::MatrixOut) const {
+  ModelWorkspace& ws = kinematicsWorkspace(wsBase).ws;
+  const int n = layout_.nq();
+  const auto q = layout_.q(x), qd = layout_.qdot(x);
+  ws.setState(q, qd);
+  bool anyVelocity = false;
+  Eigen::VectorXd base(components_.size());
+  for (size_t i = 0; i < components_.size(); ++i) {
+    const PointComponent& c = components_[i];
+    // Every mobilizer has qdot = u (model/workspace.hpp), so dp/dq = dv/dqdot = J.
+    const Eigen::MatrixXd J = ws.pointJacobian(pointIndex_[i]);
+    if (c.velocity) {
+      gx.block(i, layout_.qdotOffset(), 1, n) = J.row(c.axis);
+      base[i] = ws.pointVelocity(pointIndex_[i])[c.axis];
+      anyVelocity = true;
+    } else {
+      gx.block(i, layout_.qOffset(), 1, n) = J.row(c.axis);
+    }
+  }
+  if (!anyVelocity) return true;
+  // d(J(q) qdot)/dq: forward differences of the velocity (one O(n) kinematics pass each).
+  Eigen::VectorXd qp = q;
+  for (int j = 0; j < n; ++j) {
+    const double h = 1e-7 * std::max(1.0, std::abs(q[j]));
+    qp[j] = q[j] + h;
+    ws.setState(qp, qd);
+    for (size_t i = 0; i < components_.size(); ++i) {
+      const PointComponent& c = components_[i];
+      if (!c.velocity) continue;
+      gx(i, layout_.qOffset() + j) = (ws.pointVelocity(pointIndex_[i])[c.axis] - base[i]) / h;
+    }
+    qp[j] = q[j];
+  }
+  return true;
+}
+
+}  // namespace longjump

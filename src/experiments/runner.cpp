@@ -1,0 +1,248 @@
+#include "experiments/runner.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <streambuf>
+#include <system_error>
+
+#include "common/atomic_file.hpp"
+#include "common/error.hpp"
+#include "common/strings.hpp"
+#include "experiments/long_jump_ocp.hpp"
+#include "experiments/reference_motion.hpp"
+#include "experiments/solution.hpp"
+#include "model/model.hpp"
+#include "model/subject.hpp"
+#include "common/paths.hpp"
+#include "ocp/iterate.hpp"
+
+#ifndef LONGJUMP_VERSION
+#define LONGJUMP_VERSION "unknown"
+#endif
+
+namespace longjump::experiments {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+/// Writes to two stream buffers: the user's progress stream and the solver log.
+class TeeBuf final : public std::streambuf {
+ public:
+  TeeBuf(std::streambuf* a, std::streambuf* b) : a_(a), b_(b) {}
+
+ protected:
+  int overflow(int c) override {
+    if (c == EOF) return !EOF;
+    if (a_) a_->sputc(static_cast<char>(c));
+    if (b_) b_->sputc(static_cast<char>(c));
+    return c;
+  }
+  std::streamsize xsputn(const char* s, std::streamsize n) override {
+    if (a_) a_->sputn(s, n);
+    if (b_) b_->sputn(s, n);
+    return n;
+  }
+  int sync() override {
+    if (a_) a_->pubsync();
+    if (b_) b_->pubsync();
+    return 0;
+  }
+
+ private:
+  std::streambuf *a_, *b_;
+};
+
+ocp::SolverOptions solverOptions(const ExperimentSpec& spec, const RunOptions& o,
+                                 std::ostream* progress) {
+  ocp::SolverOptions s;
+  s.hessian = spec.solver.hessian == "limited-memory" ? ocp::HessianApproximation::LimitedMemory
+                                                      : ocp::HessianApproximation::BlockBfgs;
+  s.maxIterations = spec.solver.maxIterations;
+  s.tolerance = spec.solver.tolerance;
+  s.acceptableTolerance = spec.solver.acceptableTolerance;
+  s.evaluation.threads = o.threads.value_or(spec.solver.threads);
+  s.progress = progress;
+  s.interrupt = o.interrupt;
+  s.checkpointEvery = spec.solver.checkpointEvery;
+  s.checkpointFailureStops = true;
+  return s;
+}
+
+void writeText(const fs::path& file, const std::string& text) { writeFileAtomically(file, text); }
+
+/// Replaces `target` by `staging` (rename the old one aside first, then remove it).
+void publish(const fs::path& staging, const fs::path& target) {
+  std::error_code ec;
+  const fs::path old = target.parent_path() / ("." + target.filename().string() + ".old");
+  fs::remove_all(old, ec);
+  if (fs::exists(target)) {
+    fs::rename(target, old, ec);
+    if (ec)
+      throw InputError(target.string(), "", "cannot move the earlier results aside: " + ec.message());
+  }
+  fs::rename(staging, target, ec);
+  if (ec) {
+    fs::rename(old, target);  // put the earlier results back
+    throw InputError(target.string(), "", "cannot publish the results: " + ec.message());
+  }
+  fs::remove_all(old, ec);
+}
+
+void runFigures(const fs::path& root, const fs::path& dir, std::ostream* log) {
+  const fs::path script = root / "scripts" / "plot_experiment.py";
+  if (!fs::exists(script) || !fs::exists("/usr/bin/python3")) {
+    if (log) *log << "figures: skipped (" << script.string() << " or /usr/bin/python3 missing)\n";
+    return;
+  }
+  const std::string cmd = "/usr/bin/python3 '" + script.string() + "' '" + dir.string() + "' 2>&1";
+  std::string output;
+  int status = -1;
+  if (FILE* pipe = popen(cmd.c_str(), "r")) {
+    char buf[512];
+    while (fgets(buf, sizeof buf, pipe)) output += buf;
+    status = pclose(pipe);
+  }
+  if (log) {
+    if (status != 0) *log << "warning: the figures were not made (" << script.string() << "):\n";
+    *log << output;
+  }
+}
+
+}  // namespace
+
+std::string codeVersion(const fs::path& root) {
+  const std::string cmd =
+      "git -C '" + root.string() + "' describe --always --dirty --tags 2>/dev/null";
+  std::string out;
+  if (FILE* pipe = popen(cmd.c_str(), "r")) {
+    char buf[256];
+    while (fgets(buf, sizeof buf, pipe)) out += buf;
+    pclose(pipe);
+  }
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  return out.empty() ? std::string("longjump ") + LONGJUMP_VERSION : out;
+}
+
+RunResult runExperiment(const ExperimentSpec& spec, const RunOptions& o) {
+  const fs::path results = o.outputDir.empty() ? o.projectRoot / "results" / spec.name : o.outputDir;
+  const fs::path staging = results.parent_path() / ("." + results.filename().string() + ".partial");
+  std::error_code ec;
+  fs::create_directories(results.parent_path(), ec);
+  const fs::path checkpoint = staging / "checkpoint.json";
+  std::optional<fs::path> resumeFrom;
+  if (o.resume) {
+    if (fs::exists(checkpoint))
+      resumeFrom = checkpoint;
+    else if (fs::exists(results / "iterate.json"))
+      resumeFrom = results / "iterate.json";
+    else
+      throw InputError("--resume", spec.name,
+                       "nothing to resume: neither " + checkpoint.string() + " nor " +
+                           (results / "iterate.json").string() + " exists");
+  } else {
+    fs::remove_all(staging, ec);
+  }
+  fs::create_directories(staging, ec);
+  if (ec) throw InputError(staging.string(), "", "cannot create the folder: " + ec.message());
+
+  std::ofstream logFile(staging / "solver.log", o.resume ? std::ios::app : std::ios::trunc);
+  TeeBuf tee(o.progress ? o.progress->rdbuf() : nullptr, logFile.rdbuf());
+  std::ostream out(&tee);
+
+  const Model model =
+      Model::build(loadSubject(resolveSubjectFile(spec.subject, o.projectRoot)), parseVariant(spec.variant));
+  checkAgainstModel(spec, model);
+  out << "experiment " << spec.name << ": " << spec.description << "\n  model " << model.name()
+      << ", reference " << spec.reference.motion << " (" << formatNumber(spec.reference.start_s)
+      << "-" << formatNumber(spec.reference.end_s) << " s)\n";
+  auto reference = std::make_shared<const ReferenceMotion>(
+      loadReferenceMotion(spec.reference, model, o.projectRoot, staging));
+  for (const std::string& n : reference->notes) out << "  note: " << n << "\n";
+  LongJumpOcp composed = composeLongJumpOcp(spec, model, reference);
+  writeExperiment(staging / "experiment.toml", spec);
+
+  ocp::Iterate guess;
+  if (resumeFrom) {
+    guess = ocp::loadIterate(*resumeFrom, composed.problem);
+    out << "  resuming from " << resumeFrom->string() << "\n";
+  } else if (spec.guess.from != "reference") {
+    fs::path dir = spec.guess.from;
+    if (dir.is_relative()) dir = o.projectRoot / dir;
+    guess = ocp::loadIterate(dir / "iterate.json", composed.problem);
+    out << "  initial guess from " << (dir / "iterate.json").string() << "\n";
+  } else {
+    guess = guessFromReference(composed, *reference);
+    out << "  initial guess from the reference"
+        << (reference->torques.size() ? " and its inverse-dynamics torques" : "") << "\n";
+  }
+  for (size_t i = 0; i < composed.phases.size(); ++i) {
+    const ComposedPhase& c = composed.phases[i];
+    const ocp::Phase& ph = composed.problem.phases[i];
+    out << "  phase " << i + 1 << " " << c.name << " ("
+        << PhaseSpec{c.kind, c.point}.label() << (c.touchdownPoint.empty() ? "" : ", after a touchdown")
+        << "): " << ph.numIntervals << " intervals, reference " << formatNumber(c.refStart_s)
+        << "-" << formatNumber(c.refEnd_s) << " s, duration " << formatNumber(ph.duration.lower)
+        << "-" << formatNumber(ph.duration.upper) << " s\n";
+  }
+
+  ocp::SolverOptions so = solverOptions(spec, o, &out);
+  so.checkpointFile = checkpoint;
+  ocp::Solver solver(composed.problem, so);
+  RunResult r;
+  r.solve = solver.solve(guess);
+  out << ocp::formatSummary(r.solve);
+
+  // The results, from the last iterate (also when it did not converge: they show where it
+  // stopped, in the staging folder).
+  const ocp::Iterate& sol = r.solve.iterate;
+  const auto samples = sampleSolution(composed, sol, 1e-3);
+  nlohmann::json summary = summarizeSolution(composed, sol, samples, *reference, spec);
+  summary["experiment_name"] = spec.name;
+  summary["description"] = spec.description;
+  summary["subject"] = spec.subject;
+  summary["variant"] = spec.variant;
+  summary["status"] = r.solve.statusText;
+  summary["converged"] = r.solve.success();
+  summary["iterations"] = r.solve.iterations;
+  summary["seconds"] = r.solve.timing.total;
+  summary["objective"] = r.solve.objective;
+  nlohmann::json terms = nlohmann::json::array();
+  for (const auto& t : r.solve.breakdown)
+    terms.push_back({{"name", t.name}, {"kind", t.kind}, {"weight", t.weight}, {"value", t.value}});
+  summary["objective_terms"] = terms;
+  summary["solver"] = ocp::summaryJson(r.solve);
+  summary["code_version"] = codeVersion(o.projectRoot);
+  summary["command"] = "longjump run " + spec.name;
+  summary["reference"] = {{"motion", spec.reference.motion},
+                          {"source", reference->source},
+                          {"start_s", spec.reference.start_s},
+                          {"end_s", spec.reference.end_s}};
+  summary["stand_in"] = nullptr;
+  summary["experiment"] = formatExperiment(spec);
+  r.summary = summary;
+
+  trajectoryTable(composed, sol, samples, *reference).writeCsv(staging / "trajectory.csv");
+  nodesTable(composed, sol, *reference).writeCsv(staging / "nodes.csv");
+  if (!reference->measuredGrf.empty())
+    measuredGrfTable(*reference).writeCsv(staging / "measured_grf.csv");
+  ocp::saveIterate(staging / "iterate.json", composed.problem, sol, ocp::summaryJson(r.solve));
+  writeText(staging / "summary.json", summary.dump(2) + "\n");
+  if (o.figures) runFigures(o.projectRoot, staging, &out);
+  out.flush();
+  logFile.close();
+
+  if (!r.solve.success()) {
+    r.resultsDir = staging;
+    return r;
+  }
+  fs::remove(staging / "checkpoint.json", ec);
+  publish(staging, results);
+  r.resultsDir = results;
+  r.published = true;
+  return r;
+}
+
+}  // namespace longjump::experiments
