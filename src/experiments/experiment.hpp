@@ -128,6 +128,13 @@ struct SolverSpec {
   int checkpointEvery = 5;          ///< iterations between saved iterates
 };
 
+/// One `--set key=value`: a dotted key ("solver.max_iterations", "phases.3.intervals",
+/// "reference.end_s") and its text.
+struct Override {
+  std::string key;
+  std::string value;
+};
+
 struct ExperimentSpec {
   std::string name;  ///< the file's stem
   std::string description;
@@ -143,17 +150,18 @@ struct ExperimentSpec {
   std::map<std::string, ParameterSpec> parameters;
   GuessSpec guess;
   SolverSpec solver;
-  /// The TOML file it was read from ("" when built in code).
+  /// The TOML file it was read from (the `source` given to parseExperiment; "" when built
+  /// in code).
   std::filesystem::path source;
+  /// The --set overrides applied when reading, in order (already in the fields above; kept
+  /// so that checkAgainstModel and the results can say where a value came from). Not written
+  /// by formatExperiment.
+  std::vector<Override> overrides;
 };
 
-/// One `--set key=value`: a dotted key ("solver.max_iterations", "phases.3.intervals",
-/// "reference.end_s") and its text.
-struct Override {
-  std::string key;
-  std::string value;
-};
-/// Splits "key=value"; InputError("--set", text, ...) without '=' or with an empty key.
+/// Splits "key=value" at the first '='; InputError("--set", text, ...) without '=' or with
+/// an empty key. Keys are 1-based for [[phases]] ("phases.1.point" is the first phase), as
+/// in every message of the reader. Value rules: docs/experiments.md "Overrides (--set)".
 Override parseOverride(const std::string& text);
 
 /// Reads and checks an experiment file, after applying the overrides (in order). Throws
