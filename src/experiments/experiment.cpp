@@ -52,10 +52,13 @@ std::string userKey(const std::string& field) {
 
 std::string overrideText(const Override& o) { return "--set " + o.key + "=" + o.value; }
 
-// The --set that gave `key` (or a table holding it) its value; "" if the file did.
-std::string overrideSourceOf(const std::vector<Override>& overrides, const std::string& key) {
+// The --set that gave `key` (or a table holding it) its value, or created `key` (a table on
+// the way to the key it set: "refrence" for refrence.end_s=2); "" if the file did.
+std::string overrideSourceOf(const std::vector<Override>& overrides, const std::string& key,
+                             const std::map<std::string, std::string>& created = {}) {
   for (auto it = overrides.rbegin(); it != overrides.rend(); ++it)
     if (key == it->key || key.rfind(it->key + ".", 0) == 0) return overrideText(*it);
+  if (auto it = created.find(key); it != created.end()) return it->second;
   return "";
 }
 
@@ -545,7 +548,10 @@ std::vector<std::string> splitKey(const std::string& key) {
   return parts;
 }
 
-void applyOverride(toml::table& root, const Override& o) {
+// Applies `o` to the document; the tables it had to create are added to `created` (path ->
+// the --set text).
+void applyOverride(toml::table& root, const Override& o,
+                   std::map<std::string, std::string>& created) {
   const std::string source = overrideText(o);
   auto fail = [&](const std::string& field, const std::string& message) {
     throw InputError(source, field, message);
@@ -573,6 +579,7 @@ void applyOverride(toml::table& root, const Override& o) {
           return;
         }
         child = &t->insert_or_assign(part, toml::table{}).first->second;
+        created.emplace(here, source);
       }
     } else if (toml::array* a = container->as_array()) {
       const auto number = parseInteger(part);
@@ -714,9 +721,10 @@ ExperimentSpec parseExperiment(const std::string& text, const std::string& sourc
                                const std::string& name, const std::vector<Override>& overrides) {
   // Syntax errors with the file's line and column come from the first parse.
   TomlTable table = TomlTable::parseString(text, source);
+  std::map<std::string, std::string> created;
   if (!overrides.empty()) {
     toml::table document = toml::parse(text, source);
-    for (const auto& o : overrides) applyOverride(document, o);
+    for (const auto& o : overrides) applyOverride(document, o, created);
     table = TomlTable::parseString(formatToml(document), source);
   }
   try {
@@ -726,7 +734,7 @@ ExperimentSpec parseExperiment(const std::string& text, const std::string& sourc
     return spec;
   } catch (const InputError& e) {
     const std::string field = userKey(e.field());
-    const std::string fromSet = overrideSourceOf(overrides, field);
+    const std::string fromSet = overrideSourceOf(overrides, field, created);
     throw InputError(fromSet.empty() ? e.source() : fromSet, field, bareMessage(e));
   }
 }
