@@ -744,3 +744,26 @@ TEST_F(ExperimentFileDir, FindByNameOrPathAndSuggestOtherwise) {
   expectError(test::errorOf([&] { findExperiment((dir_ / "nope.toml").string(), dir_); }),
               {"nope.toml", "no such experiment file", "landing, takeoff"});
 }
+
+// ------------------------------------------------------------------ the documentation
+
+TEST(ExperimentFile, DocumentedExampleReadsAndFitsItsModel) {
+  std::ifstream in(defaultProjectRoot() / "docs" / "experiments.md");
+  const std::string doc(std::istreambuf_iterator<char>(in), {});
+  const size_t section = doc.find("## Experiment file format");
+  ASSERT_NE(section, std::string::npos);
+  const size_t begin = doc.find("```toml\n", section);
+  ASSERT_NE(begin, std::string::npos);
+  const size_t end = doc.find("```\n", begin + 8);
+  ASSERT_NE(end, std::string::npos);
+  const ExperimentSpec s =
+      parseExperiment(doc.substr(begin + 8, end - begin - 8), "docs/experiments.md", "example");
+  EXPECT_EQ(s.subject, "sprinter-ja1");
+  ASSERT_EQ(s.phases.size(), 4u);
+  EXPECT_EQ(s.phases[2].intervals, 12);
+  EXPECT_EQ(s.phases[3].intervals, 8);
+  for (const auto& ref : {s.reference.motion, s.reference.torques, s.reference.measuredGrf[0]})
+    EXPECT_TRUE(fs::is_regular_file(defaultProjectRoot() / ref)) << ref;
+  const Model model = Model::build(test::subject("sprinter-ja1"), Variant::TwoDPlus);
+  EXPECT_NO_THROW(checkAgainstModel(s, model));
+}
