@@ -431,7 +431,10 @@ const char* nodeTypeName(const toml::node& n) {
   }
 }
 
-std::optional<int64_t> parseInteger(const std::string& s) {
+std::string trimmed(const std::string& s);
+
+std::optional<int64_t> parseInteger(const std::string& text) {
+  const std::string s = trimmed(text);
   const size_t start = (!s.empty() && (s[0] == '-' || s[0] == '+')) ? 1 : 0;
   if (s.size() == start || s.find_first_not_of("0123456789", start) != std::string::npos)
     return std::nullopt;
@@ -442,7 +445,8 @@ std::optional<int64_t> parseInteger(const std::string& s) {
 }
 
 // Decimal notation only: "inf", "nan" and hexadecimal stay text.
-std::optional<double> parseFloat(const std::string& s) {
+std::optional<double> parseFloat(const std::string& text) {
+  const std::string s = trimmed(text);
   if (s.empty() || s.find_first_not_of("0123456789.eE+-") != std::string::npos ||
       s.find_first_of("0123456789") == std::string::npos)
     return std::nullopt;
@@ -467,8 +471,8 @@ void insertInferred(toml::array& into, const std::string& text) {
     into.push_back(*i);
   else if (auto f = parseFloat(text))
     into.push_back(*f);
-  else if (text == "true" || text == "false")
-    into.push_back(text == "true");
+  else if (trimmed(text) == "true" || trimmed(text) == "false")
+    into.push_back(trimmed(text) == "true");
   else if (text.size() >= 2 && text.front() == '[' && text.back() == ']')
     into.push_back(parseArray(text));
   else if (text.size() >= 2 && text.front() == '"' && text.back() == '"')
@@ -516,8 +520,9 @@ toml::array replacementFor(const toml::node& existing, const std::string& text,
         fail("expected a number (as in the file)" + got);
       break;
     case toml::node_type::boolean:
-      if (text != "true" && text != "false") fail("expected true or false (as in the file)" + got);
-      out.push_back(text == "true");
+      if (trimmed(text) != "true" && trimmed(text) != "false")
+        fail("expected true or false (as in the file)" + got);
+      out.push_back(trimmed(text) == "true");
       break;
     case toml::node_type::string:
       out.push_back(text);
@@ -832,6 +837,8 @@ fs::path findExperiment(const std::string& nameOrPath, const fs::path& projectRo
     if (fs::is_regular_file(candidate, ec)) return candidate;
   }
   if (!nameOrPath.empty() && fs::is_regular_file(nameOrPath, ec)) return nameOrPath;
+  if (!nameOrPath.empty() && !plainName && fs::exists(nameOrPath, ec))
+    throw InputError(nameOrPath, "", "not a regular file (expected an experiment .toml file)");
 
   std::vector<std::string> known;
   for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec))

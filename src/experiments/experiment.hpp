@@ -41,7 +41,8 @@ struct ExperimentPhase {
   /// Duration bounds in s. When absent, the runner takes the reference's duration of this
   /// phase (from its contact events) times durationFactor.
   std::optional<Interval> duration_s;
-  Interval durationFactor{0.6, 1.4};  ///< relative to the reference's duration
+  /// Relative to the reference's duration; unused (and not written) when duration_s is set.
+  Interval durationFactor{0.6, 1.4};
 };
 
 /// Where the reference motion comes from (experiments/reference_motion.hpp loads it).

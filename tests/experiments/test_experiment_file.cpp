@@ -635,6 +635,10 @@ TEST(ExperimentFile, OverrideErrorsNameTheSet) {
   // Setting a table.
   expectParseError(m, {"--set solver=1", "solver", "is a table", "max_iterations"}, {"solver=1"});
   expectParseError(m, {"--set solver..threads=1", "no empty part"}, {"solver..threads=1"});
+  expectParseError(m, {"--set description.x=1", "description is a string, not a table"},
+                   {"description.x=1"});
+  // Blanks around a number are not part of it.
+  EXPECT_EQ(parse(m, {parseOverride("solver.max_iterations= 42 ")}).solver.maxIterations, 42);
 }
 
 TEST(ExperimentFile, UnknownKeyViaSetFailsWithSuggestion) {
@@ -743,6 +747,8 @@ TEST_F(ExperimentFileDir, FindByNameOrPathAndSuggestOtherwise) {
               {"takeof", "unknown experiment", "did you mean \"takeoff\"", "landing, takeoff"});
   expectError(test::errorOf([&] { findExperiment((dir_ / "nope.toml").string(), dir_); }),
               {"nope.toml", "no such experiment file", "landing, takeoff"});
+  expectError(test::errorOf([&] { findExperiment((dir_ / "experiments").string(), dir_); }),
+              {"not a regular file"});
 }
 
 // ------------------------------------------------------------------ the documentation
