@@ -82,13 +82,34 @@ struct CoordinateMapEntry {
   std::string source;  ///< the .mot column; "" = held at `offset`
   double sign = 1;
   double offset = 0;
+  /// Whether the source column is in degrees (rotational DOFs only); absent: the storage
+  /// header's inDegrees.
+  std::optional<bool> inDegrees;
+  /// Why the entry is what it is, when it is approximate or held (copied into
+  /// ReferenceMotion::notes); "" = exact.
+  std::string note;
 };
 struct CoordinateMap {
   std::string name;  ///< "gait2392", "rajagopal2016"
   std::string description;
   std::vector<CoordinateMapEntry> entries;
 };
+/// Reads a map file (docs/reference_motions.md, "Coordinate maps"), strictly: unknown,
+/// missing or mistyped keys, a DOF listed twice or a sign other than +1/-1 are InputError.
 CoordinateMap readCoordinateMap(const std::filesystem::path& file);
+
+/// The map a .mot/.sto is read with: `spec.coordinateMap` (a name in
+/// data/coordinate_maps/ or a path relative to `projectRoot`), else the map of
+/// data/coordinate_maps/ with the most source columns of which the file has all
+/// (InputError listing the maps and what each lacks when none fits).
+std::filesystem::path findCoordinateMap(const std::string& nameOrPath,
+                                        const std::vector<std::string>& columns,
+                                        const std::filesystem::path& projectRoot,
+                                        const std::string& motionFile);
+
+/// The contact point of a foot reported by a force plate ("right"/"left", or
+/// "foot_r"/"foot_l"): toe_<s>, or rsp_tip on the prosthesis' side.
+std::string contactPointOfFoot(const Model& model, const std::string& foot);
 
 }  // namespace experiments
 }  // namespace longjump

@@ -1,1 +1,1 @@
-longjump_add_test(test_experiments SOURCES test_phase_dynamics.cpp test_nlp_derivatives.cpp LIBS longjump_experiments)
+longjump_add_test(test_experiments SOURCES test_phase_dynamics.cpp test_nlp_derivatives.cpp test_reference_motion.cpp LIBS longjump_experiments)
