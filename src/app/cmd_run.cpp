@@ -20,7 +20,7 @@ namespace fs = std::filesystem;
 namespace {
 
 std::atomic<bool> gInterrupted{false};
-extern "C" void onSigint(int) { gInterrupted = true; }
+extern "C" void onRunSigint(int) { gInterrupted = true; }
 
 struct RunArgs {
   std::string name;
@@ -86,7 +86,7 @@ void runRun(const RunArgs& a, const GlobalOptions& g) {
   o.interrupt = &gInterrupted;
   o.figures = !a.noFigures;
   gInterrupted = false;
-  auto previous = std::signal(SIGINT, onSigint);
+  auto previous = std::signal(SIGINT, onRunSigint);
   experiments::RunResult r;
   try {
     r = experiments::runExperiment(spec, o);
