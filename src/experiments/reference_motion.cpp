@@ -183,7 +183,9 @@ std::vector<std::string> candidatePoints(const Model& model) {
 
 void findEvents(ReferenceMotion& ref, const ReferenceSpec& spec, const Model& model,
                 const fs::path& summaryFile) {
-  const bool havePlates = ref.summary.is_object() && ref.summary.contains("contacts");
+  // An empty "contacts" array (a recording without loaded plates) counts as none.
+  const bool havePlates = ref.summary.is_object() && ref.summary.contains("contacts") &&
+                          !(ref.summary["contacts"].is_array() && ref.summary["contacts"].empty());
   std::vector<ContactEvent> all;
   std::string how;
   if (spec.events == "plates" || (spec.events == "auto" && havePlates)) {

@@ -5,9 +5,10 @@
 //  - a prepared motion CSV (docs/io.md "Motion CSV"; its `.json` summary beside it, as
 //    `longjump ik` writes it, supplies the force-plate contacts);
 //  - a C3D recording: `longjump ik` runs first with the file's settings, and its summary is
-//    kept (ikSummary) for the results folder;
+//    kept (ReferenceMotion::summary) for the results folder;
 //  - an OpenSim IK .mot/.sto of a gait2392- or Rajagopal-style model, mapped to our DOFs
-//    by a coordinate map data file (data/coordinate_maps/NAME.toml, docs/experiments.md).
+//    by a coordinate map data file (data/coordinate_maps/NAME.toml).
+// Sources, map format and event rules: docs/reference_motions.md.
 // Contact events come from the force plates where the summary has them, else from the foot
 // kinematics (a point low and slow). Measured GRF tables are loaded for the comparison after
 // the solve; the OCP never sees them.

@@ -123,7 +123,6 @@ TEST(ReferenceMotion, ErrorsNameTheFileAndWhatWasExpected) {
   EXPECT_TRUE(contains(e, "[3.328, 4.62] s")) << e;
   // Torques missing a column; GRF missing force_z.
   const fs::path dir = scratch("errors");
-  Table id = Table::readCsv(root() / "references/sprint-ja1/sprint_2dplus_id.csv");
   Table cut({"time", "knee_r_tau"}, Eigen::MatrixXd::Zero(3, 2));
   cut.data().col(0) << 0, 1, 2;
   cut.writeCsv(dir / "id.csv");
@@ -153,6 +152,7 @@ TEST(ReferenceMotion, PlatesNeedTheSummaryAndAutoFallsBackToKinematics) {
   const fs::path dir = scratch("nosummary");
   fs::copy_file(root() / "references/sprint-ja1/sprint_2dplus.csv", dir / "sprint.csv",
                 fs::copy_options::overwrite_existing);
+  fs::remove(dir / "sprint.json");  // left by an earlier, failed run
   ReferenceSpec s = sprintSpec("");
   s.motion = (dir / "sprint.csv").string();
   s.events = "plates";
@@ -165,6 +165,16 @@ TEST(ReferenceMotion, PlatesNeedTheSummaryAndAutoFallsBackToKinematics) {
   EXPECT_TRUE(r.summary.is_null());
   ASSERT_FALSE(r.contacts.empty());
   EXPECT_TRUE(contains(r.contacts[0].source, "kinematics")) << r.contacts[0].source;
+  // A summary without loaded plates (an empty "contacts") counts as none.
+  std::ofstream(dir / "sprint.json") << R"({"contacts": []})";
+  const ReferenceMotion r2 = loadReferenceMotion(s, sprinter(Variant::TwoDPlus), root(), "");
+  EXPECT_TRUE(r2.summary.is_object());
+  EXPECT_EQ(r2.contacts.size(), r.contacts.size());
+  s.events = "plates";
+  EXPECT_TRUE(
+      contains(errorOf([&] { loadReferenceMotion(s, sprinter(Variant::TwoDPlus), root(), ""); }),
+               "has no \"contacts\""));
+  fs::remove(dir / "sprint.json");
 }
 
 TEST(ReferenceMotion, TheProstheticSideTouchesWithTheBladeTip) {
