@@ -5,12 +5,15 @@
 
 Reads the joint-centre and point columns the simulate command writes (*_origin_x/z,
 <point>_x/z) and the segment tree from its '# segments:' comment line. Debian's python3
-with numpy and matplotlib only.
+with numpy and matplotlib only. The drawing functions (stick_tree, draw_stick,
+draw_sticks) are imported by scripts/plot_experiment.py.
 """
 import argparse
+import os
 import sys
 
-import matplotlib
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -23,11 +26,65 @@ def read(path):
     return comments, {name: data[name] for name in data.dtype.names}
 
 
-def tree(comments, key):
+def find_tree(comments, key):
+    """The items of the 'KEY: a b c' comment line, or None when there is none."""
     for c in comments:
         if c.startswith(key + ":"):
             return [item for item in c[len(key) + 1:].split()]
-    sys.exit(f"missing '# {key}:' comment line: is this a longjump simulate CSV?")
+    return None
+
+
+def tree(comments, key):
+    items = find_tree(comments, key)
+    if items is None:
+        sys.exit(f"missing '# {key}:' comment line: is this a longjump simulate CSV?")
+    return items
+
+
+def stick_tree(comments):
+    """(segments, points) from the 'segments:' and 'points:' comment lines: [name, parent]
+    pairs (parent '' for the root) and [point, segment] pairs; None when a line is absent."""
+    segs, pts = find_tree(comments, "segments"), find_tree(comments, "points")
+    if segs is None or pts is None:
+        return None
+    return [s.split("<") for s in segs], [p.split("@") for p in pts]
+
+
+def stick_columns(segments, points):
+    """The x and z columns draw_stick reads."""
+    names = [s + "_origin" for s, _ in segments] + [p for p, _ in points]
+    return [n + axis for n in names for axis in ("_x", "_z")]
+
+
+def draw_stick(ax, col, segments, points, i, color, lw=1.5):
+    """One sagittal (x-z) stick figure of row i: segment to parent, point to its segment,
+    and toe-heel of each foot."""
+    for name, parent in segments:
+        if parent:
+            ax.plot([col[parent + "_origin_x"][i], col[name + "_origin_x"][i]],
+                    [col[parent + "_origin_z"][i], col[name + "_origin_z"][i]],
+                    color=color, lw=lw)
+    for pname, seg in points:
+        ax.plot([col[seg + "_origin_x"][i], col[pname + "_x"][i]],
+                [col[seg + "_origin_z"][i], col[pname + "_z"][i]], color=color, lw=lw)
+    feet = [(p, s) for p, s in points if p.startswith(("toe", "heel"))]
+    for side in ("_r", "_l"):
+        pts = [p for p, _ in feet if p.endswith(side)]
+        if len(pts) == 2:
+            ax.plot([col[pts[0] + "_x"][i], col[pts[1] + "_x"][i]],
+                    [col[pts[0] + "_z"][i], col[pts[1] + "_z"][i]], color=color, lw=lw)
+
+
+def draw_sticks(ax, col, segments, points, frames, cmap="viridis", lw=1.5):
+    """Stick figures of the given rows coloured from early to late, each with its CoM (when
+    the com_x/com_z columns exist); returns the colours used."""
+    cmap = plt.get_cmap(cmap)
+    colors = [cmap(k / max(1, len(frames) - 1)) for k in range(len(frames))]
+    for color, i in zip(colors, frames):
+        draw_stick(ax, col, segments, points, i, color, lw)
+        if "com_x" in col and "com_z" in col:
+            ax.plot(col["com_x"][i], col["com_z"][i], "o", color=color, ms=4)
+    return colors
 
 
 def main():
@@ -43,24 +100,7 @@ def main():
     frames = np.unique(np.linspace(0, len(t) - 1, args.frames).astype(int))
 
     fig, (ax, axf) = plt.subplots(2, 1, figsize=(12, 8), gridspec_kw={"height_ratios": [2, 1]})
-    cmap = plt.get_cmap("viridis")
-    for k, i in enumerate(frames):
-        color = cmap(k / max(1, len(frames) - 1))
-        for name, parent in segments:
-            if parent:
-                ax.plot([col[parent + "_origin_x"][i], col[name + "_origin_x"][i]],
-                        [col[parent + "_origin_z"][i], col[name + "_origin_z"][i]],
-                        color=color, lw=1.5)
-        for pname, seg in points:
-            ax.plot([col[seg + "_origin_x"][i], col[pname + "_x"][i]],
-                    [col[seg + "_origin_z"][i], col[pname + "_z"][i]], color=color, lw=1.5)
-        feet = [(p, s) for p, s in points if p.startswith(("toe", "heel"))]
-        for side in ("_r", "_l"):
-            pts = [p for p, _ in feet if p.endswith(side)]
-            if len(pts) == 2:
-                ax.plot([col[pts[0] + "_x"][i], col[pts[1] + "_x"][i]],
-                        [col[pts[0] + "_z"][i], col[pts[1] + "_z"][i]], color=color, lw=1.5)
-        ax.plot(col["com_x"][i], col["com_z"][i], "o", color=color, ms=4)
+    draw_sticks(ax, col, segments, points, frames)
     ax.axhline(0, color="k", lw=0.8)
     ax.set_aspect("equal")
     ax.set_xlabel("x (forward) / m")
