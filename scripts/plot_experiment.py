@@ -40,6 +40,7 @@ from longjump_table import read_table  # noqa: E402
 from plot_stick_figure import draw_sticks, stick_columns, stick_tree  # noqa: E402
 
 DPI = 100
+MAX_BYTES = 300 * 1024
 SHADE = dict(color="0.88", zorder=0, lw=0)
 PHASE_KINDS = ("flight", "touchdown", "contact")
 
@@ -222,6 +223,10 @@ def finish(fig, res, title, outdir, name):
     fig.tight_layout(rect=(0, 0, 1, top))
     out = os.path.join(outdir, name)
     fig.savefig(out, dpi=DPI)
+    for dpi in (80, 64):  # dense data: keep the PNG below MAX_BYTES
+        if os.path.getsize(out) <= MAX_BYTES:
+            break
+        fig.savefig(out, dpi=dpi)
     plt.close(fig)
     print(out)
     return out

@@ -33,3 +33,14 @@ add_subdirectory(io)
 add_subdirectory(experiments)
 add_subdirectory(analysis)
 add_subdirectory(app)
+
+# The figures of a results folder (scripts/plot_experiment.py) on synthetic folders made from
+# `longjump simulate`: Debian's python3 with numpy and matplotlib; exit status 77 (skipped)
+# when they are absent.
+if(EXISTS /usr/bin/python3)
+  add_test(NAME plot_experiment
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_plot_experiment.py
+            $<TARGET_FILE:longjump>)
+  set_tests_properties(plot_experiment PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77
+    LABELS scripts)
+endif()
