@@ -119,6 +119,12 @@ def load_table(path, required=(), optional_file=False):
         if optional_file:
             return None
         raise InputError(path, "missing")
+    if os.path.isfile(path + ".json"):  # the sidecar: its own message when broken
+        try:
+            with open(path + ".json", encoding="utf-8") as f:
+                json.load(f)
+        except (OSError, UnicodeDecodeError, ValueError) as e:
+            raise InputError(path + ".json", f"not readable JSON ({e})") from None
     try:
         comments, data = read_table(path)
     except SystemExit as e:  # read_table's "no data rows"
@@ -308,7 +314,7 @@ def plot_reconstruction(res, outdir):
     for ax in axes[-1]:
         ax.set_xlabel("t / s")
         ax.xaxis.set_tick_params(labelbottom=True)
-    if len(groups) % ncols:
+    if len(groups) % ncols and nrows > 1:
         axes[-2][-1].set_xlabel("t / s")
         axes[-2][-1].xaxis.set_tick_params(labelbottom=True)
     if missing_ref:

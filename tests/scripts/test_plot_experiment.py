@@ -153,6 +153,10 @@ class PlotExperimentTest(unittest.TestCase):
         d = self.copy(self.two, "no_sidecar")
         os.remove(os.path.join(d, "trajectory.csv.json"))
         cases.append((d, "trajectory.csv"))
+        d = self.copy(self.two, "bad_sidecar")
+        with open(os.path.join(d, "trajectory.csv.json"), "w") as f:
+            f.write("{")
+        cases.append((d, "trajectory.csv.json"))
         d = self.copy(self.two, "bad_measured")
         with open(os.path.join(d, "measured_grf.csv"), "w") as f:
             f.write("t,contact,force_x,force_y,force_z\n0,9,0,0,0\n0.001,9,0,0,0\n")
