@@ -84,7 +84,7 @@ struct ObjectiveSpec {
   double rotationScale_rad = 0.0175;
   /// Per-DOF overrides of the scale (dof name -> rad or m); a DOF not listed uses the above.
   std::map<std::string, double> dofScale;
-  double controlWeight = 1e-7;  ///< gamma_u, on u = dtau/dt in N m/s
+  double controlWeight = 1e-8;  ///< gamma_u, on u = dtau/dt in N m/s
 };
 
 struct ConstraintSpec {

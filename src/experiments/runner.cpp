@@ -193,7 +193,7 @@ RunResult runExperiment(const ExperimentSpec& spec, const RunOptions& o) {
   ocp::Solver solver(composed.problem, so);
   RunResult r;
   r.solve = solver.solve(guess);
-  out << ocp::formatSummary(r.solve);
+
 
   // The results, from the last iterate (also when it did not converge: they show where it
   // stopped, in the staging folder).

@@ -375,7 +375,19 @@ nlohmann::json summarizeSolution(const LongJumpOcp& ocp, const ocp::Iterate& sol
     const int n = static_cast<int>(ss.size());
     Eigen::VectorXd t(n), fz(n), fx(n);
     for (int k = 0; k < n; ++k) t[k] = ss[k]->t, fz[k] = ss[k]->grf.z(), fx[k] = ss[k]->grf.x();
-    const double peak = fz.maxCoeff(), impulse = trapezoid(t, fz);
+    // The touchdown's impulse (the impact map's instantaneous share of the ground reaction,
+    // paper eq. modelingDiscontinuity) belongs to the contact as the plates measure it.
+    Eigen::Vector3d touchdownImpulse = Eigen::Vector3d::Zero();
+    if (!c.touchdownPoint.empty() && i > 0) {
+      MultibodyDynamics md(model);
+      const ContactPoint cp = ContactPoint::of(model, c.touchdownPoint);
+      const Eigen::VectorXd xm = sol.phases[i - 1].states.col(sol.phases[i - 1].states.cols() - 1);
+      Eigen::VectorXd after(model.nq()), imp(cp.size());
+      md.applyImpactMap(cp, L.q(xm), L.qdot(xm), after, imp);
+      for (int k = 0; k < cp.size(); ++k) touchdownImpulse[cp.axes[k]] = imp[k];
+    }
+    const double peak = fz.maxCoeff();
+    const double impulse = trapezoid(t, fz) + touchdownImpulse.z();
     const double contactTime = t[n - 1] - t[0];
     json cj = {{"phase", c.name},
                {"point", c.point},
@@ -386,7 +398,9 @@ nlohmann::json summarizeSolution(const LongJumpOcp& ocp, const ocp::Iterate& sol
                {"peak_grf_bw", peak / weight},
                {"vertical_impulse_Ns", impulse},
                {"vertical_impulse_Ns_per_kg", impulse / mass},
-               {"horizontal_impulse_Ns", trapezoid(t, fx)},
+               {"vertical_impulse_contact_Ns", impulse - touchdownImpulse.z()},
+               {"touchdown_impulse_Ns", vec3(touchdownImpulse)},
+               {"horizontal_impulse_Ns", trapezoid(t, fx) + touchdownImpulse.x()},
                {"com_velocity_start_mps", vec2(ss.front()->comVelocity)},
                {"com_velocity_end_mps", vec2(ss.back()->comVelocity)}};
     {

@@ -128,6 +128,7 @@ class OcpNlp final : public Nlp {
     iterations = info.iteration;
     last = info;
     if (opt_.progress) printProgress(*opt_.progress, info);
+    resetOnStagnation(info);
     if (!opt_.checkpointFile.empty() && haveDerivs_ &&
         info.iteration % std::max(1, opt_.checkpointEvery) == 0 && !writeCheckpoint(info) &&
         opt_.checkpointFailureStops) {
@@ -178,6 +179,32 @@ class OcpNlp final : public Nlp {
   }
 
   double lastProgressSeconds_ = 0;
+  int tinyStepRun_ = 0, lastReset_ = -1000;
+
+  /// Block BFGS stagnates on the reconstructions: full steps of 1e-8 while the dual
+  /// infeasibility stays (issue 10's probe; restarting from a fresh Hessian lowered the
+  /// objective another 15 %). After kStagnantIterations such steps in a row the blocks start
+  /// again from the scaled identity, at most once per kResetSpacing iterations.
+  void resetOnStagnation(const IterationInfo& info) {
+    constexpr int kStagnantIterations = 5, kResetSpacing = 15;
+    constexpr double kTinyStep = 1e-6;
+    if (!hess_) return;
+    const bool stagnant = info.iteration > 0 && info.stepNorm < kTinyStep &&
+                          info.dualInfeasibility > 100 * opt_.tolerance;
+    tinyStepRun_ = stagnant ? tinyStepRun_ + 1 : 0;
+    if (tinyStepRun_ < kStagnantIterations || info.iteration - lastReset_ < kResetSpacing) return;
+    hess_->reset();
+    lastReset_ = info.iteration;
+    tinyStepRun_ = 0;
+    if (opt_.progress)
+      *opt_.progress << "     block BFGS reset: " << kStagnantIterations << " steps below "
+                     << kTinyStep << " with dual infeasibility " << info.dualInfeasibility << "\n";
+  }
+
+public:
+  long hessianResets() const { return hess_ ? hess_->resets : 0; }
+
+private:
   bool writeCheckpoint(const IterationInfo& info) {
     try {
       // Primal values and the barrier parameter (Ipopt 3.11 gives no multipliers in TNLP

@@ -1,2 +1,2 @@
 longjump_add_test(test_experiments SOURCES test_phase_dynamics.cpp test_nlp_derivatives.cpp
-  test_experiment_file.cpp test_reference_motion.cpp LIBS longjump_experiments)
+  test_experiment_file.cpp test_reference_motion.cpp test_ocp_functions.cpp LIBS longjump_experiments)

@@ -8,6 +8,11 @@ namespace longjump::ocp::detail {
 
 namespace {
 constexpr double kInitialScale = 0.1;
+/// Steps shorter than this in the scaled variables (inf-norm per block) update nothing: their
+/// gradient differences are dominated by the sensitivities' integration noise, and y/s then
+/// reads noise as huge curvature, which shortens the next step further (the stall of the
+/// sprint reconstructions, BENCHMARKS.md).
+constexpr double kMinScaledStep = 1e-7;
 long long key(int r, int c) { return (static_cast<long long>(r) << 32) | static_cast<unsigned>(c); }
 }  // namespace
 
@@ -33,7 +38,7 @@ BlockHessian::BlockHessian(const Layout& L, bool gaussNewton) : L_(L), gaussNewt
     const Element& el = L.elements[e];
     const int m = static_cast<int>(el.vars.size());
     B_[e] = Eigen::MatrixXd::Zero(m, m);
-    // 0.1 x identity in the scaled variables (iterations on the textbook problems: 1 ->
+    // kInitialScale x identity in the scaled variables (iterations on the textbook problems: 1 ->
     // 12/31/25/25, 0.1 -> 10/21/17/15, 0.01 -> 13/22/16/15; see BENCHMARKS.md).
     for (int a = 0; a < m; ++a) B_[e](a, a) = kInitialScale / (L.zs[el.vars[a]] * L.zs[el.vars[a]]);
     for (int a = 0; a < m; ++a)
@@ -90,6 +95,12 @@ void BlockHessian::update(const Eigen::VectorXd& z, double sigma, const double* 
         ++skipped;
         continue;
       }
+      double scaledStep = 0;
+      for (int a = 0; a < m; ++a) scaledStep = std::max(scaledStep, std::abs(s[a]) / L_.zs[el.vars[a]]);
+      if (scaledStep < kMinScaledStep) {
+        ++tinySteps;
+        continue;
+      }
       Eigen::MatrixXd& B = B_[e];
       const double sy = s.dot(y);
       if (!initialised_[e]) {
@@ -143,6 +154,17 @@ void BlockHessian::update(const Eigen::VectorXd& z, double sigma, const double* 
   jac_ = jac;
   grad_ = gradParts;
   havePoint_ = true;
+}
+
+void BlockHessian::reset() {
+  for (size_t e = 0; e < B_.size(); ++e) {
+    const Element& el = L_.elements[e];
+    B_[e].setZero();
+    for (size_t a = 0; a < el.vars.size(); ++a)
+      B_[e](a, a) = kInitialScale / (L_.zs[el.vars[a]] * L_.zs[el.vars[a]]);
+    initialised_[e] = false;
+  }
+  ++resets;
 }
 
 void BlockHessian::values(double sigma, const std::vector<Eigen::MatrixXd>& lsqJac,

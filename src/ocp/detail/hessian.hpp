@@ -27,7 +27,11 @@ class BlockHessian {
   /// Hessian values in the order of rows()/cols(): sum of the blocks plus sigma * Gauss-Newton.
   void values(double sigma, const std::vector<Eigen::MatrixXd>& lsqJac, double* out) const;
 
-  long updates = 0, skipped = 0, damped = 0;
+  /// Back to the initial scaled identity in every block (Shanno-Phua rescaled at the next
+  /// update): the way out of a stagnating approximation (docs/ocp.md, "Block BFGS resets").
+  void reset();
+
+  long updates = 0, skipped = 0, damped = 0, tinySteps = 0, resets = 0;
 
  private:
   const Layout& L_;
