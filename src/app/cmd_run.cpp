@@ -53,11 +53,11 @@ void printSummary(const experiments::RunResult& r) {
                 num(c, "vertical_impulse_Ns"));
     if (c["measured"].is_object()) {
       const auto& m = c["measured"];
-      std::printf("\n     plates           %5.1f ms, peak %6.0f N, vertical impulse %6.1f N s; "
-                  "r_z %.2f, r_x %.2f, RMSE_z %.1f %%BW",
-                  1000 * num(m, "contact_time_s"), num(m, "peak_grf_N"),
-                  num(m, "vertical_impulse_Ns"), num(m, "r_vertical"), num(m, "r_horizontal"),
-                  num(m, "rmse_vertical_pct_bw"));
+      std::printf(
+          "\n     plates           %5.1f ms, peak %6.0f N, vertical impulse %6.1f N s; "
+          "r_z %.2f, r_x %.2f, RMSE_z %.1f %%BW",
+          1000 * num(m, "contact_time_s"), num(m, "peak_grf_N"), num(m, "vertical_impulse_Ns"),
+          num(m, "r_vertical"), num(m, "r_horizontal"), num(m, "rmse_vertical_pct_bw"));
     }
     std::printf("\n");
   }
@@ -115,11 +115,13 @@ void runList(const GlobalOptions& g) {
 void addRunCommands(CLI::App& app, const GlobalOptions& global) {
   auto args = std::make_shared<RunArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "run", "run a named experiment (experiments/NAME.toml): compose the OCP, solve, write "
-             "results/NAME/");
+      "run",
+      "run a named experiment (experiments/NAME.toml): compose the OCP, solve, write "
+      "results/NAME/");
   cmd->add_option("name", args->name, "experiment name (see `longjump list`) or file")->required();
-  cmd->add_option("--threads", args->threads, "threads for the NLP evaluations (overrides the "
-                                              "file's solver.threads)")
+  cmd->add_option("--threads", args->threads,
+                  "threads for the NLP evaluations (overrides the "
+                  "file's solver.threads)")
       ->check(CLI::Range(1, 256));
   cmd->add_option("--set", args->sets,
                   "override a key of the file, e.g. --set solver.max_iterations=300 "

@@ -78,7 +78,9 @@ void MultibodyDynamics::calcGeneralizedForce(const Eigen::Ref<const Eigen::Vecto
   force.setZero();
   const auto& act = model().actuatedDofs();
   for (int k = 0; k < nact_; ++k) force[act[k]] = tau[k];
-  if (passiveAnkle_) force[passiveAnkle_->dof] += passiveAnkle_->torque(q[passiveAnkle_->dof], qdot[passiveAnkle_->dof]);
+  if (passiveAnkle_)
+    force[passiveAnkle_->dof] +=
+        passiveAnkle_->torque(q[passiveAnkle_->dof], qdot[passiveAnkle_->dof]);
 }
 
 void MultibodyDynamics::setPassiveAnkle(const PassiveSpringDamper& spring) {

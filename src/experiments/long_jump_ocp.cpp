@@ -238,9 +238,22 @@ LongJumpOcp composeLongJumpOcp(const ExperimentSpec& spec, const Model& model,
     L.qdot(xLower)[i] = translation ? -20.0 : -50.0;
     L.qdot(xUpper)[i] = translation ? 20.0 : 50.0;
   }
+  {
+    // Speeds likewise: 1.5 times the reference's where it is faster.
+    const ReferenceMotion& r = *reference;
+    for (int k = 0; k < r.time.size(); ++k) {
+      if (r.time[k] < spec.reference.start_s || r.time[k] > spec.reference.end_s) continue;
+      const Eigen::VectorXd v = r.spline.derivative(r.time[k]);
+      for (int i = 0; i < nq; ++i) {
+        L.qdot(xLower)[i] = std::min(L.qdot(xLower)[i], 1.5 * v[i]);
+        L.qdot(xUpper)[i] = std::max(L.qdot(xUpper)[i], 1.5 * v[i]);
+      }
+    }
+  }
   L.tau(xLower).setConstant(-spec.constraints.torqueLimit_Nm);
   L.tau(xUpper).setConstant(spec.constraints.torqueLimit_Nm);
-  const Eigen::VectorXd uLimit = Eigen::VectorXd::Constant(nu, spec.constraints.torqueRateLimit_Nm_per_s);
+  const Eigen::VectorXd uLimit =
+      Eigen::VectorXd::Constant(nu, spec.constraints.torqueRateLimit_Nm_per_s);
 
   // Points held above the ground.
   std::vector<std::string> groundPoints = spec.constraints.aboveGround;
@@ -266,10 +279,10 @@ LongJumpOcp composeLongJumpOcp(const ExperimentSpec& spec, const Model& model,
     ComposedPhase& c = out.phases[i];
     const ExperimentPhase& ps = spec.phases[c.specIndex];
     const bool contact = c.kind == PhaseKind::Contact;
-    c.dynamics = contact ? std::make_shared<const LongJumpPhaseDynamics>(
-                               model, c.point, LongJumpPhaseDynamics::Differences::Forward,
-                               estimateSpring)
-                         : flight;
+    c.dynamics =
+        contact ? std::make_shared<const LongJumpPhaseDynamics>(
+                      model, c.point, LongJumpPhaseDynamics::Differences::Forward, estimateSpring)
+                : flight;
     ocp::Phase ph;
     ph.name = c.name;
     ph.dynamics = c.dynamics;
@@ -431,7 +444,8 @@ ocp::Iterate guessFromReference(const LongJumpOcp& ocp, const ReferenceMotion& r
     if (T.size() == 0) return tau;
     if (t <= T[0]) return ref.torques.row(0).transpose();
     if (t >= T[T.size() - 1]) return ref.torques.row(T.size() - 1).transpose();
-    const int k = static_cast<int>(std::upper_bound(T.data(), T.data() + T.size(), t) - T.data()) - 1;
+    const int k =
+        static_cast<int>(std::upper_bound(T.data(), T.data() + T.size(), t) - T.data()) - 1;
     const double a = (t - T[k]) / (T[k + 1] - T[k]);
     return ((1 - a) * ref.torques.row(k) + a * ref.torques.row(k + 1)).transpose();
   };

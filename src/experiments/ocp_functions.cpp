@@ -26,8 +26,8 @@ void TrackingResidual::calc(ocp::Workspace&, const ocp::NodePoint& at, ocp::Vect
 }
 
 bool TrackingResidual::calcJacobian(ocp::Workspace&, const ocp::NodePoint&, ocp::VectorIn,
-                                    ocp::VectorIn, ocp::VectorIn, ocp::MatrixOut gx,
-                                    ocp::MatrixOut, ocp::MatrixOut) const {
+                                    ocp::VectorIn, ocp::VectorIn, ocp::MatrixOut gx, ocp::MatrixOut,
+                                    ocp::MatrixOut) const {
   for (int i = 0; i < layout_.nq(); ++i) gx(i, layout_.qOffset() + i) = weights_[i];
   return true;
 }

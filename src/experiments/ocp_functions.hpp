@@ -83,7 +83,7 @@ class VerticalContactForce final : public ocp::NodeFunction {
 struct PointComponent {
   std::string point;
   bool velocity = false;
-  int axis = 2;  ///< 0 = x, 1 = y, 2 = z
+  int axis = 2;              ///< 0 = x, 1 = y, 2 = z
   std::string name() const;  ///< "toe_r_z", "toe_r_vz"
 };
 

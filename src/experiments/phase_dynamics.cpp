@@ -157,7 +157,8 @@ bool LongJumpPhaseDynamics::calcJacobian(ocp::Workspace& wsBase, double, ocp::Ve
       contact_ ? &*contact_ : nullptr, L.q(x), L.qdot(x), L.tau(x), ws.qdd,
       fx.block(L.qdotOffset(), L.qOffset(), n, n), fx.block(L.qdotOffset(), L.qdotOffset(), n, n),
       fx.block(L.qdotOffset(), L.tauOffset(), n, na), differences_ == Differences::Central);
-  if (springParameters_) calcParameterJacobian(ws.dyn, x, p, fp.block(L.qdotOffset(), 0, n, 3), nullptr);
+  if (springParameters_)
+    calcParameterJacobian(ws.dyn, x, p, fp.block(L.qdotOffset(), 0, n, 3), nullptr);
   return true;
 }
 

@@ -602,7 +602,11 @@ ReferenceMotion loadReferenceMotion(const ReferenceSpec& spec, const Model& mode
     summaryFile = motion.parent_path() / (motion.stem().string() + ".json");
   }
   checkWindow(spec, ref.time, ref.source);
-  ref.spline = CubicSplineSet(ref.time, ref.q);
+  // Free phase durations may move the last node past the recording's end: the end cubics
+  // continue the reference there instead of failing the evaluation.
+  SplineOptions splineOptions;
+  splineOptions.extrapolate = true;
+  ref.spline = CubicSplineSet(ref.time, ref.q, splineOptions);
   findEvents(ref, spec, model, summaryFile);
   if (!spec.torques.empty()) loadTorques(ref, spec, model, projectRoot);
   loadMeasuredGrf(ref, spec, projectRoot);

@@ -9,13 +9,13 @@
 
 #include "common/atomic_file.hpp"
 #include "common/error.hpp"
+#include "common/paths.hpp"
 #include "common/strings.hpp"
 #include "experiments/long_jump_ocp.hpp"
 #include "experiments/reference_motion.hpp"
 #include "experiments/solution.hpp"
 #include "model/model.hpp"
 #include "model/subject.hpp"
-#include "common/paths.hpp"
 #include "ocp/iterate.hpp"
 
 #ifndef LONGJUMP_VERSION
@@ -81,7 +81,8 @@ void publish(const fs::path& staging, const fs::path& target) {
   if (fs::exists(target)) {
     fs::rename(target, old, ec);
     if (ec)
-      throw InputError(target.string(), "", "cannot move the earlier results aside: " + ec.message());
+      throw InputError(target.string(), "",
+                       "cannot move the earlier results aside: " + ec.message());
   }
   fs::rename(staging, target, ec);
   if (ec) {
@@ -127,7 +128,8 @@ std::string codeVersion(const fs::path& root) {
 }
 
 RunResult runExperiment(const ExperimentSpec& spec, const RunOptions& o) {
-  const fs::path results = o.outputDir.empty() ? o.projectRoot / "results" / spec.name : o.outputDir;
+  const fs::path results =
+      o.outputDir.empty() ? o.projectRoot / "results" / spec.name : o.outputDir;
   const fs::path staging = results.parent_path() / ("." + results.filename().string() + ".partial");
   std::error_code ec;
   fs::create_directories(results.parent_path(), ec);
@@ -152,8 +154,8 @@ RunResult runExperiment(const ExperimentSpec& spec, const RunOptions& o) {
   TeeBuf tee(o.progress ? o.progress->rdbuf() : nullptr, logFile.rdbuf());
   std::ostream out(&tee);
 
-  const Model model =
-      Model::build(loadSubject(resolveSubjectFile(spec.subject, o.projectRoot)), parseVariant(spec.variant));
+  const Model model = Model::build(loadSubject(resolveSubjectFile(spec.subject, o.projectRoot)),
+                                   parseVariant(spec.variant));
   checkAgainstModel(spec, model);
   out << "experiment " << spec.name << ": " << spec.description << "\n  model " << model.name()
       << ", reference " << spec.reference.motion << " (" << formatNumber(spec.reference.start_s)
@@ -181,11 +183,11 @@ RunResult runExperiment(const ExperimentSpec& spec, const RunOptions& o) {
   for (size_t i = 0; i < composed.phases.size(); ++i) {
     const ComposedPhase& c = composed.phases[i];
     const ocp::Phase& ph = composed.problem.phases[i];
-    out << "  phase " << i + 1 << " " << c.name << " ("
-        << PhaseSpec{c.kind, c.point}.label() << (c.touchdownPoint.empty() ? "" : ", after a touchdown")
-        << "): " << ph.numIntervals << " intervals, reference " << formatNumber(c.refStart_s)
-        << "-" << formatNumber(c.refEnd_s) << " s, duration " << formatNumber(ph.duration.lower)
-        << "-" << formatNumber(ph.duration.upper) << " s\n";
+    out << "  phase " << i + 1 << " " << c.name << " (" << PhaseSpec{c.kind, c.point}.label()
+        << (c.touchdownPoint.empty() ? "" : ", after a touchdown") << "): " << ph.numIntervals
+        << " intervals, reference " << formatNumber(c.refStart_s) << "-" << formatNumber(c.refEnd_s)
+        << " s, duration " << formatNumber(ph.duration.lower) << "-"
+        << formatNumber(ph.duration.upper) << " s\n";
   }
 
   ocp::SolverOptions so = solverOptions(spec, o, &out);
@@ -193,7 +195,6 @@ RunResult runExperiment(const ExperimentSpec& spec, const RunOptions& o) {
   ocp::Solver solver(composed.problem, so);
   RunResult r;
   r.solve = solver.solve(guess);
-
 
   // The results, from the last iterate (also when it did not converge: they show where it
   // stopped, in the staging folder).

@@ -77,7 +77,8 @@ double trapezoid(const Eigen::VectorXd& t, const Eigen::VectorXd& y) {
 double interpolate(const Eigen::VectorXd& t, const Eigen::VectorXd& y, double at) {
   if (at <= t[0]) return y[0];
   if (at >= t[t.size() - 1]) return y[y.size() - 1];
-  const int k = static_cast<int>(std::upper_bound(t.data(), t.data() + t.size(), at) - t.data()) - 1;
+  const int k =
+      static_cast<int>(std::upper_bound(t.data(), t.data() + t.size(), at) - t.data()) - 1;
   const double a = (at - t[k]) / (t[k + 1] - t[k]);
   return (1 - a) * y[k] + a * y[k + 1];
 }
@@ -218,7 +219,8 @@ Table trajectoryTable(const LongJumpOcp& ocp, const ocp::Iterate& sol,
       s.restAngle_rad = sol.parameters[ocp.springParameterOffset + 2];
     }
     Eigen::VectorXd c(n);
-    for (int k = 0; k < n; ++k) c[k] = s.torque(L.q(samples[k].x)[s.dof], L.qdot(samples[k].x)[s.dof]);
+    for (int k = 0; k < n; ++k)
+      c[k] = s.torque(L.q(samples[k].x)[s.dof], L.qdot(samples[k].x)[s.dof]);
     t.addColumn("rsp_torque", c);
   }
   t.comments.push_back("ref_<dof>: the reference motion (" + ref.source +
@@ -253,7 +255,8 @@ Table nodesTable(const LongJumpOcp& ocp, const ocp::Iterate& sol, const Referenc
       t.appendRow(row);
     }
   }
-  t.comments = {"longjump run " + P.name + ": the NLP's shooting nodes; phase = index of the "
+  t.comments = {"longjump run " + P.name +
+                ": the NLP's shooting nodes; phase = index of the "
                 "experiment's phase (touchdowns counted), node within the phase"};
   return t;
 }
@@ -264,8 +267,8 @@ Table measuredGrfTable(const ReferenceMotion& ref) {
     const Table& m = ref.measuredGrf[c];
     const Eigen::VectorXd time = m.column("time"), fx = m.column("force_x"),
                           fz = m.column("force_z");
-    const Eigen::VectorXd fy = m.hasColumn("force_y") ? m.column("force_y")
-                                                       : Eigen::VectorXd::Zero(time.size());
+    const Eigen::VectorXd fy =
+        m.hasColumn("force_y") ? m.column("force_y") : Eigen::VectorXd::Zero(time.size());
     for (int k = 0; k < time.size(); ++k) {
       Eigen::RowVectorXd row(5);
       row << time[k], static_cast<double>(c + 1), fx[k], fy[k], fz[k];
@@ -509,11 +512,12 @@ nlohmann::json summarizeSolution(const LongJumpOcp& ocp, const ocp::Iterate& sol
       if (!ocp.phases[i].touchdownPoint.empty()) {
         const SolutionSample& land = *samplesOf(i).front();
         ws.setQ(L.q(land.x));
-        const std::string side = ocp.phases[i].touchdownPoint.substr(
-            ocp.phases[i].touchdownPoint.size() - 2);
-        const std::string heel = model.hasPoint("heel" + side) ? "heel" + side
-                                                               : ocp.phases[i].touchdownPoint;
-        s["jump_distance_m"] = ws.pointPosition(model.pointIndex(heel)).x() - spec.constraints.boardX_m;
+        const std::string side =
+            ocp.phases[i].touchdownPoint.substr(ocp.phases[i].touchdownPoint.size() - 2);
+        const std::string heel =
+            model.hasPoint("heel" + side) ? "heel" + side : ocp.phases[i].touchdownPoint;
+        s["jump_distance_m"] =
+            ws.pointPosition(model.pointIndex(heel)).x() - spec.constraints.boardX_m;
         break;
       }
   }
@@ -527,9 +531,11 @@ nlohmann::json summarizeSolution(const LongJumpOcp& ocp, const ocp::Iterate& sol
   }
   double violation = 0;
   for (const SolutionSample& x : samples)
-    violation = std::max(violation, L.tau(x.x).cwiseAbs().maxCoeff() - spec.constraints.torqueLimit_Nm);
+    violation =
+        std::max(violation, L.tau(x.x).cwiseAbs().maxCoeff() - spec.constraints.torqueLimit_Nm);
   s["max_torque_limit_violation_Nm"] = std::max(0.0, violation);
-  s["board_x_m"] = spec.constraints.takeoffBehindBoard ? json(spec.constraints.boardX_m) : json(nullptr);
+  s["board_x_m"] =
+      spec.constraints.takeoffBehindBoard ? json(spec.constraints.boardX_m) : json(nullptr);
   return s;
 }
 

@@ -201,10 +201,10 @@ class OcpNlp final : public Nlp {
                      << kTinyStep << " with dual infeasibility " << info.dualInfeasibility << "\n";
   }
 
-public:
+ public:
   long hessianResets() const { return hess_ ? hess_->resets : 0; }
 
-private:
+ private:
   bool writeCheckpoint(const IterationInfo& info) {
     try {
       // Primal values and the barrier parameter (Ipopt 3.11 gives no multipliers in TNLP

@@ -101,12 +101,13 @@ const std::vector<Case>& cases() {
                                                       {"amputee", Variant::TwoDPlus},
                                                       {"amputee", Variant::ThreeD}}) {
       const std::string tag = subject + (variant == Variant::ThreeD ? "_3d" : "_2dplus");
-      out.push_back({"TrackingResidual_" + tag, subject, variant, [](const Model& m, std::mt19937& rng) {
-                       Eigen::VectorXd w = Eigen::VectorXd::Random(m.nq()).cwiseAbs() * 50;
-                       return fromNodeFunction(
-                           std::make_shared<TrackingResidual>(m, randomReference(m, rng), w),
-                           Eigen::VectorXd());
-                     }});
+      out.push_back(
+          {"TrackingResidual_" + tag, subject, variant, [](const Model& m, std::mt19937& rng) {
+             Eigen::VectorXd w = Eigen::VectorXd::Random(m.nq()).cwiseAbs() * 50;
+             return fromNodeFunction(
+                 std::make_shared<TrackingResidual>(m, randomReference(m, rng), w),
+                 Eigen::VectorXd());
+           }});
       out.push_back({"ControlResidual_" + tag, subject, variant, [](const Model& m, std::mt19937&) {
                        return fromNodeFunction(std::make_shared<ControlResidual>(StateLayout(m)),
                                                Eigen::VectorXd());
@@ -119,11 +120,13 @@ const std::vector<Case>& cases() {
                        return fromNodeFunction(std::make_shared<PointKinematics>(m, c),
                                                Eigen::VectorXd());
                      }});
-      out.push_back({"VerticalContactForce_" + tag, subject, variant, [](const Model& m, std::mt19937&) {
-                       auto dyn = std::make_shared<const LongJumpPhaseDynamics>(m, contactPointOf(m));
-                       return fromNodeFunction(std::make_shared<VerticalContactForce>(dyn, std::vector<int>{}),
-                                               Eigen::VectorXd());
-                     }});
+      out.push_back(
+          {"VerticalContactForce_" + tag, subject, variant, [](const Model& m, std::mt19937&) {
+             auto dyn = std::make_shared<const LongJumpPhaseDynamics>(m, contactPointOf(m));
+             return fromNodeFunction(
+                 std::make_shared<VerticalContactForce>(dyn, std::vector<int>{}),
+                 Eigen::VectorXd());
+           }});
       out.push_back({"FlightDynamics_" + tag, subject, variant, [](const Model& m, std::mt19937&) {
                        return fromDynamics(
                            std::make_shared<const LongJumpPhaseDynamics>(m, std::nullopt),
@@ -144,19 +147,22 @@ const std::vector<Case>& cases() {
                      }});
       if (subject == "amputee") {
         // The RSP's spring parameters as OCP parameters: exact fp columns.
-        out.push_back({"FlightDynamicsSpring_" + tag, subject, variant, [](const Model& m, std::mt19937&) {
-                         return fromDynamics(std::make_shared<const LongJumpPhaseDynamics>(
-                                                 m, std::nullopt,
-                                                 LongJumpPhaseDynamics::Differences::Forward, true),
-                                             springParameters(m));
-                       }});
-        out.push_back({"ContactDynamicsSpring_" + tag, subject, variant, [](const Model& m, std::mt19937&) {
-                         return fromDynamics(std::make_shared<const LongJumpPhaseDynamics>(
-                                                 m, "rsp_tip",
-                                                 LongJumpPhaseDynamics::Differences::Forward, true),
-                                             springParameters(m));
-                       }});
-        out.push_back({"VerticalContactForceSpring_" + tag, subject, variant, [](const Model& m, std::mt19937&) {
+        out.push_back(
+            {"FlightDynamicsSpring_" + tag, subject, variant, [](const Model& m, std::mt19937&) {
+               return fromDynamics(
+                   std::make_shared<const LongJumpPhaseDynamics>(
+                       m, std::nullopt, LongJumpPhaseDynamics::Differences::Forward, true),
+                   springParameters(m));
+             }});
+        out.push_back(
+            {"ContactDynamicsSpring_" + tag, subject, variant, [](const Model& m, std::mt19937&) {
+               return fromDynamics(
+                   std::make_shared<const LongJumpPhaseDynamics>(
+                       m, "rsp_tip", LongJumpPhaseDynamics::Differences::Forward, true),
+                   springParameters(m));
+             }});
+        out.push_back({"VerticalContactForceSpring_" + tag, subject, variant,
+                       [](const Model& m, std::mt19937&) {
                          auto dyn = std::make_shared<const LongJumpPhaseDynamics>(
                              m, "rsp_tip", LongJumpPhaseDynamics::Differences::Forward, true);
                          return fromNodeFunction(
@@ -201,7 +207,8 @@ TEST_P(ExperimentFunctions, JacobianMatchesCentralDifferences) {
         f.calc(t, perturb(j, h, 0), perturb(j, h, 1), perturb(j, h, 2), plus);
         f.calc(t, perturb(j, -h, 0), perturb(j, -h, 1), perturb(j, -h, 2), minus);
         const Eigen::VectorXd fd = (plus - minus) / (2 * h);
-        const double scale = std::max({1.0, fd.cwiseAbs().maxCoeff(), analytic.col(j).cwiseAbs().maxCoeff()});
+        const double scale =
+            std::max({1.0, fd.cwiseAbs().maxCoeff(), analytic.col(j).cwiseAbs().maxCoeff()});
         const double err = (fd - analytic.col(j)).cwiseAbs().maxCoeff() / scale;
         EXPECT_LT(err, 1e-3) << c.name << ": d/d" << part << "[" << j << "]: analytic "
                              << analytic.col(j).transpose() << "\n fd " << fd.transpose();
@@ -236,7 +243,8 @@ TEST_P(ExperimentFunctions, JacobianMatchesCentralDifferences) {
     for (int j = 0; j < np; ++j) {
       const double typical = std::max(1.0, std::abs(p[j]));
       Eigen::MatrixXd col = gp.col(j);
-      check("p", 1, col, [&](int, double h, int which) { return perturbP(j, h, which); }, typical);
+      check(
+          "p", 1, col, [&](int, double h, int which) { return perturbP(j, h, which); }, typical);
     }
   }
 }

@@ -96,7 +96,8 @@ void BlockHessian::update(const Eigen::VectorXd& z, double sigma, const double* 
         continue;
       }
       double scaledStep = 0;
-      for (int a = 0; a < m; ++a) scaledStep = std::max(scaledStep, std::abs(s[a]) / L_.zs[el.vars[a]]);
+      for (int a = 0; a < m; ++a)
+        scaledStep = std::max(scaledStep, std::abs(s[a]) / L_.zs[el.vars[a]]);
       if (scaledStep < kMinScaledStep) {
         ++tinySteps;
         continue;
