@@ -43,6 +43,15 @@ void printSummary(const experiments::RunResult& r) {
   std::printf("  status        %s, %d iterations, %.1f s\n", s["status"].get<std::string>().c_str(),
               s["iterations"].get<int>(), num(s, "seconds"));
   std::printf("  objective     %.6g\n", num(s, "objective"));
+  if (s.contains("timing")) {
+    const auto& t = s["timing"];
+    std::printf(
+        "  time split    %.2f s/iteration: sensitivities %.0f %%, integration %.0f %%, "
+        "Ipopt %.0f %%; constraint and objective functions %.1f %%\n",
+        num(t, "seconds_per_iteration"), 100 * num(t, "sensitivities_s") / num(t, "total_s"),
+        100 * num(t, "integration_s") / num(t, "total_s"),
+        100 * num(t, "ipopt_s") / num(t, "total_s"), 100 * num(t, "functions_share"));
+  }
   std::printf("  RMSE          %.2f cm, %.4f rad (%.2f deg) against the reference\n",
               100 * num(s, "rmse_translation_m"), num(s, "rmse_rotation_rad"),
               num(s, "rmse_rotation_rad") * 180 / M_PI);

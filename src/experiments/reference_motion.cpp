@@ -214,11 +214,11 @@ void findEvents(ReferenceMotion& ref, const ReferenceSpec& spec, const Model& mo
     if (e.end_s >= spec.start_s && e.start_s <= spec.end_s) ref.contacts.push_back(e);
   std::sort(ref.contacts.begin(), ref.contacts.end(),
             [](const ContactEvent& a, const ContactEvent& b) { return a.start_s < b.start_s; });
+  // A flight-only experiment needs none; one with contact phases says so when composed.
   if (ref.contacts.empty())
-    throw InputError(ref.source, "reference.events",
-                     "no contact found by " + how + " within the window [" +
-                         formatValue(spec.start_s) + ", " + formatValue(spec.end_s) + "] s (" +
-                         std::to_string(all.size()) + " in the whole recording)");
+    ref.notes.push_back("no contact found by " + how + " within the window [" +
+                        formatValue(spec.start_s) + ", " + formatValue(spec.end_s) + "] s (" +
+                        std::to_string(all.size()) + " in the whole recording)");
 }
 
 // --- torques and measured GRF ---------------------------------------------------------------
@@ -277,8 +277,18 @@ void loadMeasuredGrf(ReferenceMotion& ref, const ReferenceSpec& spec, const fs::
 /// The frames of a prepared motion CSV and the summary beside it.
 void readPreparedCsv(ReferenceMotion& ref, const fs::path& file, const Model& model,
                      fs::path* summaryFile) {
-  const Table t = Table::readCsv(file);
+  Table t = Table::readCsv(file);
   t.checkHasRows(2);
+  // `longjump simulate` samples a touchdown's instant before and after the impact (same q,
+  // different speeds): keep one row per time, the later.
+  if (const auto name = motion_columns::findTime(t)) {
+    const int c = t.columnIndex(*name);
+    Table unique(t.names());
+    unique.setSource(t.source());
+    for (int r = 0; r < t.rows(); ++r)
+      if (r + 1 == t.rows() || t(r + 1, c) != t(r, c)) unique.appendRow(t.data().row(r));
+    if (unique.rows() < t.rows()) t = unique;
+  }
   ref.time = timeColumn(t);
   ref.q = coordinatesByName(t, model);
   checkFiniteCoordinates(file.string(), ref.time, ref.q, model);

@@ -215,6 +215,22 @@ RunResult runExperiment(const ExperimentSpec& spec, const RunOptions& o) {
     terms.push_back({{"name", t.name}, {"kind", t.kind}, {"weight", t.weight}, {"value", t.value}});
   summary["objective_terms"] = terms;
   summary["solver"] = ocp::summaryJson(r.solve);
+  {
+    // The split of an iteration: the constraint and objective functions' share is their
+    // thread-seconds spread over the threads, against the whole solve's wall time.
+    const ocp::TimingBreakdown& tb = r.solve.timing;
+    const int threads = so.evaluation.threads;
+    summary["timing"] = {
+        {"total_s", tb.total},
+        {"sensitivities_s", tb.sensitivities},
+        {"integration_s", tb.integration},
+        {"hessian_s", tb.hessian},
+        {"ipopt_s", tb.ipopt},
+        {"threads", threads},
+        {"seconds_per_iteration", r.solve.iterations > 0 ? tb.total / r.solve.iterations : 0.0},
+        {"functions_share",
+         tb.total > 0 ? r.solve.evaluation.functionSeconds / threads / tb.total : 0.0}};
+  }
   summary["code_version"] = codeVersion(o.projectRoot);
   summary["command"] = "longjump run " + spec.name;
   summary["reference"] = {{"motion", spec.reference.motion},

@@ -431,7 +431,7 @@ class Describer {
                     vertical("thigh", L, false), body_.verticalInertia("thigh", L, m));
   }
 
-  /// The sound leg below the knee: shank, foot, toe (ball) and heel points.
+  /// The sound leg below the knee: shank, foot, toe (ball), heel and hallux points.
   void addShankAndFoot(Side side) {
     const std::string s = sideSuffix(side);
     const double Lshank = k_.shank_m, ankleHeight = k_.ankleHeight_m;
@@ -456,6 +456,10 @@ class Describer {
     b_.addPoint("toe_" + s, "foot_" + s,
                 Vector3d(heelX + pr_.ballFromHeelPerFootLength * Lf, 0, -ankleHeight));
     b_.addPoint("heel_" + s, "foot_" + s, Vector3d(heelX, 0, -ankleHeight));
+    // The big toe: de Leva's foot length runs from the heel to the tip of the longest toe, so
+    // the hallux point is the foot's distal end on the sole (a contact option beside the
+    // first metatarsal head, for a forefoot whose load passes on to the toe).
+    b_.addPoint("hallux_" + s, "foot_" + s, Vector3d(heelX + Lf, 0, -ankleHeight));
   }
 
   /// The amputated leg below the knee: the stump and the running-specific prosthesis.

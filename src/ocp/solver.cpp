@@ -443,6 +443,7 @@ nlohmann::json summaryJson(const SolveResult& r) {
                       {"failed", r.evaluation.failedEvaluations},
                       {"integrator_steps", r.evaluation.integratorSteps},
                       {"rhs_calls", r.evaluation.rhsCalls},
+                      {"function_thread_seconds", r.evaluation.functionSeconds},
                       {"jacobians", r.evaluation.jacobianCalls}};
   return j;
 }

@@ -42,6 +42,9 @@ struct EvaluationStats {
   long integratorSteps = 0;        ///< CVODES steps, all intervals
   long rhsCalls = 0;               ///< dynamics calcRhs calls (incl. finite differences)
   long jacobianCalls = 0;          ///< dense dynamics Jacobians built
+  /// Thread-seconds in the node, point and Mayer functions (the constraints and objective
+  /// terms, with their Jacobians): part of the two times above, summed over threads.
+  double functionSeconds = 0;
 };
 
 struct ObjectiveTermValue {

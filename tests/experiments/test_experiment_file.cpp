@@ -350,7 +350,7 @@ TEST(ExperimentFile, DefaultsAreFilledIn) {
   EXPECT_DOUBLE_EQ(s.objective.trackingWeight, 1.0);
   EXPECT_DOUBLE_EQ(s.objective.translationScale_m, 0.01);
   EXPECT_DOUBLE_EQ(s.objective.rotationScale_rad, 0.0175);
-  EXPECT_DOUBLE_EQ(s.objective.controlWeight, 1e-7);
+  EXPECT_DOUBLE_EQ(s.objective.controlWeight, 1e-8);
   EXPECT_TRUE(s.objective.dofScale.empty());
   EXPECT_TRUE(s.constraints.touchdownHeight);
   EXPECT_TRUE(s.constraints.grfNonNegative);

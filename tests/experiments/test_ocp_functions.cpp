@@ -79,6 +79,8 @@ struct Case {
   std::function<Differentiable(const Model&, std::mt19937&)> make;
 };
 
+void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
+
 std::shared_ptr<const CubicSplineSet> randomReference(const Model& m, std::mt19937& rng) {
   Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(11, 0.0, 1.0);
   Eigen::MatrixXd y(11, m.nq());

@@ -83,12 +83,24 @@ TEST(Model, NamesFollowTheConventions) {
   EXPECT_TRUE(has(a2, "shoulder_l_rotation"));  // 2d+ keeps three shoulder axes
   EXPECT_FALSE(has(a2, "hip_r_adduction"));
   const Model& a3 = model("amputee", Variant::ThreeD);
-  for (const char* p : {"rsp_tip", "toe_l", "heel_l", "hand_r", "hand_l", "head"})
+  for (const char* p : {"rsp_tip", "toe_l", "heel_l", "hallux_l", "hand_r", "hand_l", "head"})
     EXPECT_TRUE(a3.hasPoint(p)) << p;
   EXPECT_FALSE(a3.hasPoint("toe_r"));
+  EXPECT_FALSE(a3.hasPoint("hallux_r"));
   const Model& na = model("nonamputee", Variant::TwoDPlus);
-  for (const char* p : {"toe_r", "heel_r", "toe_l", "heel_l", "hand_r", "hand_l", "head"})
+  for (const char* p : {"toe_r", "heel_r", "hallux_r", "toe_l", "heel_l", "hallux_l", "hand_r",
+                        "hand_l", "head"})
     EXPECT_TRUE(na.hasPoint(p)) << p;
+  // The hallux is the foot's distal end: ahead of the ball on the sole, one foot length from
+  // the heel.
+  ModelWorkspace ws(na);
+  ws.setQ(na.referenceQ());
+  const Eigen::Vector3d hallux = ws.pointPosition(na.pointIndex("hallux_r")),
+                        ball = ws.pointPosition(na.pointIndex("toe_r")),
+                        heel = ws.pointPosition(na.pointIndex("heel_r"));
+  EXPECT_GT(hallux.x(), ball.x() + 0.02);
+  EXPECT_NEAR(hallux.z(), ball.z(), 1e-12);
+  EXPECT_NEAR(hallux.x() - heel.x(), na.segments()[na.segmentIndex("foot_r")].length_m, 1e-12);
 }
 
 TEST(Model, TheRspAnkleIsPassiveAndCarriesTheSubjectsSpring) {

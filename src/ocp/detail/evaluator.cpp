@@ -17,6 +17,14 @@ double seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
+/// Books the time of a constraint or objective function's evaluation on its thread (also on
+/// the way out of an exception).
+struct FunctionTimer {
+  ThreadData& td;
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  ~FunctionTimer() { td.functionSeconds += seconds(start); }
+};
+
 /// Reads z with one entry replaced (finite differences).
 struct ZView {
   const Eigen::VectorXd& z;
@@ -279,6 +287,7 @@ void Evaluator::intervalTask(ThreadData& td, const Eigen::VectorXd& z, int i, in
 }
 
 void Evaluator::nodeFunctions(ThreadData& td, const Eigen::VectorXd& z, int i, int k, bool derivs) {
+  const FunctionTimer timer{td};
   const Layout& L = layout;
   const PhaseLayout& pl = L.phases[i];
   const Phase& ph = L.problem.phases[i];
@@ -362,6 +371,7 @@ void Evaluator::transitionTask(ThreadData& td, const Eigen::VectorXd& z, int i, 
 }
 
 void Evaluator::pointTask(ThreadData& td, const Eigen::VectorXd& z, int p, bool derivs) {
+  const FunctionTimer timer{td};
   const Layout& L = layout;
   const PointLayout& pt = L.points[p];
   const PointFunction& fn = *L.problem.pointConstraints[pt.index].function;
@@ -377,6 +387,7 @@ void Evaluator::pointTask(ThreadData& td, const Eigen::VectorXd& z, int p, bool 
 }
 
 void Evaluator::mayerTask(ThreadData& td, const Eigen::VectorXd& z, int p, bool derivs) {
+  const FunctionTimer timer{td};
   const Layout& L = layout;
   const PointLayout& pt = L.mayers[p];
   const MayerTerm& term = L.problem.mayerTerms[pt.index];
@@ -505,6 +516,9 @@ Iterate Evaluator::simulate(const Eigen::VectorXd& x0, const std::vector<Eigen::
 EvaluationStats Evaluator::stats() const {
   EvaluationStats s = stats_;
   long steps = 0, rhs = 0, jacs = 0;
+  double fn = 0;
+  for (const auto& td : threads_) fn += td->functionSeconds;
+  s.functionSeconds = fn - baseFunctionSeconds_;
   for (const auto& td : threads_)
     for (const auto& integ : td->integrators)
       if (integ) {
@@ -523,6 +537,7 @@ void Evaluator::resetStats() {
   baseSteps_ += s.integratorSteps;
   baseRhs_ += s.rhsCalls;
   baseJac_ += s.jacobianCalls;
+  baseFunctionSeconds_ += s.functionSeconds;
   stats_ = EvaluationStats{};
 }
 

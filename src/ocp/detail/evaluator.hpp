@@ -29,6 +29,9 @@ struct ThreadData {
   std::map<const void*, std::unique_ptr<Workspace>> workspaces;
   std::vector<std::unique_ptr<IntervalIntegrator>> integrators;  ///< per phase
   Eigen::VectorXd ucoef;
+  /// Seconds in node, point and Mayer functions (constraints and objective terms) and their
+  /// Jacobians on this thread, since construction.
+  double functionSeconds = 0;
 };
 
 class Evaluator {
@@ -70,6 +73,7 @@ class Evaluator {
   std::unique_ptr<ThreadPool> pool_;
   EvaluationStats stats_;
   long baseSteps_ = 0, baseRhs_ = 0, baseJac_ = 0;
+  double baseFunctionSeconds_ = 0;
 };
 
 }  // namespace longjump::ocp::detail

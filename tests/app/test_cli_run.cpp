@@ -1,0 +1,59 @@
+// `longjump run` and `list` from the command line: every kind of wrong name, file key and
+// --set ends with one clear message (exit 2), and a run that does not converge leaves the
+// earlier results byte for byte (exit 3), its own in the staging folder beside them.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include "support/cli.hpp"
+
+using longjump::test::runCli;
+namespace fs = std::filesystem;
+
+namespace {
+
+TEST(CliRun, ListNamesEveryExperiment) {
+  const auto r = runCli("list");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("sprint-contact"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("sprint-two-steps"), std::string::npos) << r.output;
+}
+
+TEST(CliRun, AnUnknownExperimentListsTheKnownOnes) {
+  const auto r = runCli("run sprint-contract", true);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("sprint-contact"), std::string::npos) << r.output;
+}
+
+TEST(CliRun, BadOverridesNameTheKeyAndTheSet) {
+  for (const char* set : {"solver.max_iterations=abc", "solver.max_iteration=10",
+                          "phases.9.intervals=3", "phases.1.intervals=0", "novalue"}) {
+    const auto r = runCli(std::string("run sprint-contact --no-figures --set ") + set, true);
+    EXPECT_EQ(r.status, 2) << set << "\n" << r.output;
+    EXPECT_NE(r.output.find("--set"), std::string::npos) << set << "\n" << r.output;
+  }
+}
+
+TEST(CliRun, AnUnconvergedRunKeepsTheEarlierResults) {
+  const fs::path dir = fs::temp_directory_path() / "longjump_cli_run" / "sprint-contact";
+  fs::remove_all(dir.parent_path());
+  fs::create_directories(dir);
+  std::ofstream(dir / "summary.json") << "earlier";
+  const auto r = runCli("run sprint-contact --quiet --no-figures --threads 1 --set "
+                        "solver.max_iterations=1 -o " + dir.string(),
+                        true);
+  EXPECT_EQ(r.status, 3) << r.output;
+  std::ifstream in(dir / "summary.json");
+  const std::string earlier((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(earlier, "earlier");
+  // Its own results, complete, in the staging folder, with the checkpoint to resume from.
+  const fs::path staging = dir.parent_path() / ".sprint-contact.partial";
+  for (const char* f : {"summary.json", "trajectory.csv", "nodes.csv", "iterate.json",
+                        "experiment.toml", "solver.log", "measured_grf.csv"})
+    EXPECT_TRUE(fs::exists(staging / f)) << f << "\n" << r.output;
+  EXPECT_NE(r.output.find("--resume"), std::string::npos) << r.output;
+}
+
+}  // namespace
