@@ -234,10 +234,10 @@ RunResult runExperiment(const ExperimentSpec& spec, const RunOptions& o) {
   summary["code_version"] = codeVersion(o.projectRoot);
   summary["command"] = "longjump run " + spec.name;
   summary["reference"] = {{"motion", spec.reference.motion},
-                          {"source", reference->source},
                           {"start_s", spec.reference.start_s},
                           {"end_s", spec.reference.end_s}};
   summary["stand_in"] = nullptr;
+  summary["notes"] = reference->notes;
   summary["experiment"] = formatExperiment(spec);
   r.summary = summary;
 

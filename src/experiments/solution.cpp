@@ -1,6 +1,7 @@
 #include "experiments/solution.hpp"
 
 #include <algorithm>
+#include <filesystem>
 #include <cmath>
 #include <limits>
 
@@ -223,7 +224,8 @@ Table trajectoryTable(const LongJumpOcp& ocp, const ocp::Iterate& sol,
       c[k] = s.torque(L.q(samples[k].x)[s.dof], L.qdot(samples[k].x)[s.dof]);
     t.addColumn("rsp_torque", c);
   }
-  t.comments.push_back("ref_<dof>: the reference motion (" + ref.source +
+  t.comments.push_back("ref_<dof>: the reference motion (" +
+                       std::filesystem::path(ref.source).filename().string() +
                        "); <dof>_taudot: the controls u = dtau/dt (N m/s)");
   return t;
 }

@@ -1,0 +1,137 @@
+// The named experiments of experiments/ and their committed results
+// (experiments/results/NAME/, made by `longjump run NAME -o experiments/results/NAME`):
+//  - a small experiment solved afresh agrees with its committed result;
+//  - the reconstruction of a simulated push-off (references/simulated, known torques and GRF)
+//    from its coordinates alone recovers the torques and the GRF;
+//  - every committed solution is dynamically consistent by its own dense trajectory alone:
+//    CoM acceleration = -g in flight and GRF/m - g in contact, F_z >= 0, torques within the
+//    experiment's bounds.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "common/paths.hpp"
+#include "common/read_file.hpp"
+#include "experiments/experiment.hpp"
+#include "experiments/runner.hpp"
+#include "io/table.hpp"
+#include "model/model.hpp"
+#include "model/subject.hpp"
+
+using namespace longjump;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path root() { return defaultProjectRoot(); }
+fs::path committed(const std::string& name) { return root() / "experiments" / "results" / name; }
+
+nlohmann::json readJson(const fs::path& file) { return nlohmann::json::parse(readFileText(file, "results")); }
+
+experiments::RunResult runAfresh(const std::string& name, int threads = 2) {
+  const experiments::ExperimentSpec spec =
+      experiments::readExperiment(experiments::findExperiment(name, root()));
+  experiments::RunOptions o;
+  o.projectRoot = root();
+  o.outputDir = fs::temp_directory_path() / "longjump_named_experiments" / name;
+  o.threads = threads;
+  o.figures = false;
+  return experiments::runExperiment(spec, o);
+}
+
+TEST(NamedExperiments, FlightSolvedAfreshAgreesWithItsCommittedResult) {
+  ASSERT_TRUE(fs::exists(committed("flight") / "summary.json"))
+      << "make it with: longjump run flight -o experiments/results/flight";
+  const nlohmann::json before = readJson(committed("flight") / "summary.json");
+  const experiments::RunResult r = runAfresh("flight");
+  ASSERT_TRUE(r.published) << r.solve.statusText;
+  EXPECT_NEAR(r.summary["objective"].get<double>(), before["objective"].get<double>(),
+              1e-4 * std::max(1.0, before["objective"].get<double>()));
+  EXPECT_NEAR(r.summary["rmse_rotation_rad"].get<double>(),
+              before["rmse_rotation_rad"].get<double>(), 1e-4);
+  // Node by node: the same solution to the solver's tolerance.
+  const Table a = Table::readCsv(committed("flight") / "nodes.csv");
+  const Table b = Table::readCsv(r.resultsDir / "nodes.csv");
+  ASSERT_EQ(a.rows(), b.rows());
+  ASSERT_EQ(a.names(), b.names());
+  double worst = 0;
+  for (int c = 0; c < a.cols(); ++c) {
+    if (a.names()[c].find("_tau") != std::string::npos ||
+        a.names()[c].find("_taudot") != std::string::npos)
+      continue;  // torques and rates: compared through the motion they make
+    worst = std::max(worst, (a.data().col(c) - b.data().col(c)).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(worst, 1e-3) << "largest difference of a coordinate, speed or time at a node";
+}
+
+TEST(NamedExperiments, PushOffRecoversTheSimulatedTorquesAndGrf) {
+  const experiments::RunResult r = runAfresh("push-off");
+  ASSERT_TRUE(r.published) << r.solve.statusText;
+  const nlohmann::json& s = r.summary;
+  EXPECT_LT(s["rmse_translation_m"].get<double>(), 1e-3);
+  EXPECT_LT(s["rmse_rotation_rad"].get<double>(), 2e-3);
+  const auto& c = s["contacts"][0];
+  ASSERT_TRUE(c["measured"].is_object()) << c.dump(2);
+  const auto& m = c["measured"];
+  EXPECT_GT(m["r_vertical"].get<double>(), 0.95) << c.dump(2);
+  EXPECT_LT(m["rmse_vertical_pct_bw"].get<double>(), 10.0) << c.dump(2);
+  EXPECT_NEAR(c["peak_grf_N"].get<double>(), m["peak_grf_N"].get<double>(),
+              0.1 * m["peak_grf_N"].get<double>());
+  // The simulation's torques (references/simulated/push_off_torques.csv; zero elsewhere).
+  const Table truth = Table::readCsv(root() / "references/simulated/push_off_torques.csv");
+  const Table traj = Table::readCsv(r.resultsDir / "trajectory.csv");
+  const Model model = Model::build(loadSubject(resolveSubjectFile("nonamputee", root())),
+                                   Variant::TwoDPlus);
+  for (const std::string& a : model.actuatorNames()) {
+    const double expected = truth.hasColumn(a + "_tau") ? truth(0, truth.columnIndex(a + "_tau")) : 0.0;
+    const Eigen::VectorXd tau = traj.column(a + "_tau");
+    const double rms = std::sqrt((tau.array() - expected).square().mean());
+    EXPECT_LT(rms, 15.0) << a << ": RMS error of the recovered torque (N m), true " << expected;
+  }
+}
+
+TEST(NamedExperiments, CommittedSolutionsAreDynamicallyConsistent) {
+  const fs::path dir = root() / "experiments" / "results";
+  ASSERT_TRUE(fs::is_directory(dir));
+  int checked = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (!fs::exists(entry.path() / "trajectory.csv")) continue;
+    const std::string name = entry.path().filename().string();
+    const nlohmann::json s = readJson(entry.path() / "summary.json");
+    const experiments::ExperimentSpec spec =
+        experiments::readExperiment(entry.path() / "experiment.toml");
+    const Table t = Table::readCsv(entry.path() / "trajectory.csv");
+    const double mass = s["body_mass_kg"].get<double>(), g = 9.81;
+    const Eigen::VectorXd time = t.column("t"), phase = t.column("phase");
+    const Eigen::MatrixXd v = t.columns({"com_vx", "com_vz"}), f = t.columns({"grf_x", "grf_z"});
+    double worstFlight = 0, worstContact = 0, minFz = 1e9;
+    for (int k = 1; k + 1 < t.rows(); ++k) {
+      // Central differences of the CoM velocity inside one phase, away from its ends.
+      if (phase[k - 1] != phase[k] || phase[k + 1] != phase[k]) continue;
+      const double h = time[k + 1] - time[k - 1];
+      if (h <= 0) continue;
+      const Eigen::Vector2d a = (v.row(k + 1) - v.row(k - 1)).transpose() / h;
+      const Eigen::Vector2d expected = f.row(k).transpose() / mass - Eigen::Vector2d(0, g);
+      const double err = (a - expected).norm();
+      const bool contact = f.row(k).norm() > 0;
+      (contact ? worstContact : worstFlight) = std::max(contact ? worstContact : worstFlight, err);
+      minFz = std::min(minFz, f(k, 1));
+    }
+    // 1 ms differences of a smooth motion: O(h^2) errors well below 0.05 m/s^2 (a missing
+    // force of 4 N on 80 kg); contact accelerations change fast at touchdown and lift-off.
+    EXPECT_LT(worstFlight, 0.05) << name << ": CoM acceleration against -g in flight (m/s^2)";
+    EXPECT_LT(worstContact, 0.5) << name << ": CoM acceleration against GRF/m - g (m/s^2)";
+    EXPECT_GE(minFz, -1e-6 * mass * g) << name << ": F_z";
+    double tauMax = 0;
+    for (const std::string& c : t.names())
+      if (c.size() > 4 && c.compare(c.size() - 4, 4, "_tau") == 0)
+        tauMax = std::max(tauMax, t.column(c).cwiseAbs().maxCoeff());
+    EXPECT_LE(tauMax, spec.constraints.torqueLimit_Nm * (1 + 1e-6)) << name;
+    ++checked;
+  }
+  EXPECT_GE(checked, 2) << "committed results in " << dir.string();
+}
+
+}  // namespace
