@@ -295,16 +295,24 @@ LongJumpOcp composeLongJumpOcp(const ExperimentSpec& spec, const Model& model,
 
     // The touchdown that ends this phase (into the next one), if any.
     const std::string endTouchdown = i + 1 < np ? out.phases[i + 1].touchdownPoint : "";
+    // The contact point that this phase starts from (lift-off), if any: its height at node 0
+    // is the contact's invariant, fixed by the touchdown equality, so z >= 0 there would be a
+    // second, degenerate copy of that equality (docs/ocp.md, "Block BFGS on the
+    // reconstructions").
+    const std::string startLiftoff =
+        i > 0 && out.phases[i - 1].kind == PhaseKind::Contact ? out.phases[i - 1].point : "";
 
     // Points above the ground (not the phase's own contact point; a ball contact lets the
     // hallux of the same foot go where a rigid forefoot takes it).
-    std::vector<PointComponent> above, aboveButLast;
+    std::vector<PointComponent> above, aboveButLast, aboveButFirst, aboveInner;
     for (const std::string& p : groundPoints) {
       if (contact && p == c.point) continue;
       if (defaultGroundPoints && contact && p.rfind("hallux_", 0) == 0 &&
           sideOf(model, p) == sideOf(model, c.point))
         continue;
-      (p == endTouchdown ? aboveButLast : above).push_back({p, false, 2});
+      const bool last = p == endTouchdown, first = p == startLiftoff;
+      (last ? (first ? aboveInner : aboveButLast) : (first ? aboveButFirst : above))
+          .push_back({p, false, 2});
     }
     auto addAbove = [&](const std::vector<PointComponent>& comps, const std::string& name,
                         std::vector<int> nodes) {
@@ -318,6 +326,8 @@ LongJumpOcp composeLongJumpOcp(const ExperimentSpec& spec, const Model& model,
     };
     addAbove(above, "above_ground", {});
     addAbove(aboveButLast, "above_ground_before_touchdown", allButLast);
+    addAbove(aboveButFirst, "above_ground_after_liftoff", range(1, N + 1));
+    addAbove(aboveInner, "above_ground_between_liftoff_and_touchdown", range(1, N));
 
     if (!endTouchdown.empty() &&
         (spec.constraints.touchdownHeight || spec.constraints.touchdownVelocity)) {
