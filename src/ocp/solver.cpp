@@ -179,26 +179,35 @@ class OcpNlp final : public Nlp {
   }
 
   double lastProgressSeconds_ = 0;
-  int tinyStepRun_ = 0, lastReset_ = -1000;
+  int lastReset_ = 0;
+  std::vector<IterationInfo> history_;
 
-  /// Block BFGS stagnates on the reconstructions: full steps of 1e-8 while the dual
-  /// infeasibility stays (issue 10's probe; restarting from a fresh Hessian lowered the
-  /// objective another 15 %). After kStagnantIterations such steps in a row the blocks start
-  /// again from the scaled identity, at most once per kResetSpacing iterations.
+  /// Block BFGS can lock itself into a too stiff approximation on the reconstructions: full
+  /// steps (alpha_pr 1) that are too short to lower the dual infeasibility, at one barrier
+  /// parameter, for hundreds of iterations (docs/ocp.md, "Block BFGS on the reconstructions").
+  /// With full steps the quadratic model is what is wrong: after kWindow such iterations
+  /// (steps below kShortStep) in which inf_du fell by less than kMinDecrease, the blocks start again from the scaled
+  /// identity (at most once per kWindow iterations).
   void resetOnStagnation(const IterationInfo& info) {
-    constexpr int kStagnantIterations = 5, kResetSpacing = 15;
-    constexpr double kTinyStep = 1e-6;
+    constexpr int kWindow = 10;
+    constexpr double kMinDecrease = 0.5, kShortStep = 1e-3;
     if (!hess_) return;
-    const bool stagnant = info.iteration > 0 && info.stepNorm < kTinyStep &&
-                          info.dualInfeasibility > 100 * opt_.tolerance;
-    tinyStepRun_ = stagnant ? tinyStepRun_ + 1 : 0;
-    if (tinyStepRun_ < kStagnantIterations || info.iteration - lastReset_ < kResetSpacing) return;
+    history_.push_back(info);
+    if (info.iteration - lastReset_ < kWindow || history_.size() < kWindow + 1) return;
+    const IterationInfo& then = history_[history_.size() - 1 - kWindow];
+    if (!(info.dualInfeasibility > 100 * opt_.tolerance) ||
+        info.dualInfeasibility < kMinDecrease * then.dualInfeasibility)
+      return;
+    for (size_t k = history_.size() - kWindow; k < history_.size(); ++k)
+      if (history_[k].restoration || history_[k].alphaPrimal < 1.0 ||
+          history_[k].mu != info.mu || !(history_[k].stepNorm < kShortStep))
+        return;
     hess_->reset();
     lastReset_ = info.iteration;
-    tinyStepRun_ = 0;
     if (opt_.progress)
-      *opt_.progress << "     block BFGS reset: " << kStagnantIterations << " steps below "
-                     << kTinyStep << " with dual infeasibility " << info.dualInfeasibility << "\n";
+      *opt_.progress << "     block BFGS reset: " << kWindow
+                     << " short full steps without halving the dual infeasibility "
+                     << info.dualInfeasibility << "\n";
   }
 
 public:

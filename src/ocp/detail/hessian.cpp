@@ -8,11 +8,12 @@ namespace longjump::ocp::detail {
 
 namespace {
 constexpr double kInitialScale = 0.1;
-/// Steps shorter than this in the scaled variables (inf-norm per block) update nothing: their
-/// gradient differences are dominated by the sensitivities' integration noise, and y/s then
-/// reads noise as huge curvature, which shortens the next step further (the stall of the
-/// sprint reconstructions, BENCHMARKS.md).
-constexpr double kMinScaledStep = 1e-7;
+/// Steps shorter than this in the scaled variables (inf-norm per block) update nothing. Off
+/// (0): at 1e-7 the warm start at the optimum (test_ocp WarmStart.MultipliersRestartAtTheOptimum)
+/// froze its Hessian (15 instead of < 11 iterations), and integrator noise was not what stalled
+/// the sprint reconstructions (the same stall at rtol 1e-10; docs/ocp.md, "Block BFGS on the
+/// reconstructions").
+constexpr double kMinScaledStep = 0;
 long long key(int r, int c) { return (static_cast<long long>(r) << 32) | static_cast<unsigned>(c); }
 }  // namespace
 
