@@ -311,6 +311,7 @@ ConstraintSpec readConstraints(const TomlTable& t) {
   c.touchdownVelocity = booleanOr(t, "touchdown_velocity", c.touchdownVelocity);
   c.grfNonNegative = booleanOr(t, "grf_nonnegative", c.grfNonNegative);
   c.liftoffZeroForce = booleanOr(t, "liftoff_zero_force", c.liftoffZeroForce);
+  c.endAtWindow = booleanOr(t, "end_at_window", c.endAtWindow);
   if (t.has("above_ground")) c.aboveGround = t.strings("above_ground");
   c.takeoffBehindBoard = booleanOr(t, "takeoff_behind_board", c.takeoffBehindBoard);
   c.boardX_m = numberOr(t, "board_x_m", kAny, c.boardX_m);
@@ -667,6 +668,7 @@ toml::table experimentTable(const ExperimentSpec& spec) {
                           {"touchdown_velocity", c.touchdownVelocity},
                           {"grf_nonnegative", c.grfNonNegative},
                           {"liftoff_zero_force", c.liftoffZeroForce},
+                          {"end_at_window", c.endAtWindow},
                           {"above_ground", stringArray(c.aboveGround)},
                           {"takeoff_behind_board", c.takeoffBehindBoard},
                           {"board_x_m", c.boardX_m},

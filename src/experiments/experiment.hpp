@@ -92,6 +92,9 @@ struct ConstraintSpec {
   bool touchdownVelocity = true;  ///< its vertical velocity <= 0 there
   bool grfNonNegative = true;     ///< F_z >= 0 at every contact node
   bool liftoffZeroForce = true;   ///< F_z = 0 at the end of every contact
+  /// The last phase ends at reference.end_s: the tracking term alone does not fix the total
+  /// time (a motion that stops early tracks just as well), so free durations drift to a bound.
+  bool endAtWindow = true;
   /// Points held above the ground (z >= 0) at every node of every phase in which they are
   /// not the contact point. Empty: every foot point, heel, RSP tip and hand of the model.
   std::vector<std::string> aboveGround;

@@ -433,6 +433,20 @@ LongJumpOcp composeLongJumpOcp(const ExperimentSpec& spec, const Model& model,
     P.phases.push_back(std::move(ph));
   }
 
+  if (spec.constraints.endAtWindow) {
+    // t_end = reference.end_s at the last node of the last phase.
+    ocp::PointConstraint pc;
+    pc.name = "end_at_window";
+    const double end = spec.reference.end_s;
+    pc.function = std::make_shared<const ocp::LambdaPointFunction>(
+        1, [end](const ocp::PointArgs& a, ocp::VectorOut r) { r[0] = a.t[0] - end; },
+        [](const ocp::PointArgs&, ocp::PointJacobian& j) { j.t[0][0] = 1.0; },
+        std::vector<std::string>{"end_time"}, true);
+    pc.nodes = {{np - 1, -1}};
+    pc.scale = Eigen::VectorXd::Constant(1, 0.01);
+    P.pointConstraints.push_back(pc);
+  }
+
   for (int i = 0; i + 1 < np; ++i) {
     ocp::Transition t;
     const std::string& td = out.phases[i + 1].touchdownPoint;

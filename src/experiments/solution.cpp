@@ -1,8 +1,8 @@
 #include "experiments/solution.hpp"
 
 #include <algorithm>
-#include <filesystem>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 
 #include "common/cvodes_core.hpp"

@@ -28,7 +28,9 @@ namespace {
 fs::path root() { return defaultProjectRoot(); }
 fs::path committed(const std::string& name) { return root() / "experiments" / "results" / name; }
 
-nlohmann::json readJson(const fs::path& file) { return nlohmann::json::parse(readFileText(file, "results")); }
+nlohmann::json readJson(const fs::path& file) {
+  return nlohmann::json::parse(readFileText(file, "results"));
+}
 
 experiments::RunResult runAfresh(const std::string& name, int threads = 2) {
   const experiments::ExperimentSpec spec =
@@ -82,10 +84,11 @@ TEST(NamedExperiments, PushOffRecoversTheSimulatedTorquesAndGrf) {
   // The simulation's torques (references/simulated/push_off_torques.csv; zero elsewhere).
   const Table truth = Table::readCsv(root() / "references/simulated/push_off_torques.csv");
   const Table traj = Table::readCsv(r.resultsDir / "trajectory.csv");
-  const Model model = Model::build(loadSubject(resolveSubjectFile("nonamputee", root())),
-                                   Variant::TwoDPlus);
+  const Model model =
+      Model::build(loadSubject(resolveSubjectFile("nonamputee", root())), Variant::TwoDPlus);
   for (const std::string& a : model.actuatorNames()) {
-    const double expected = truth.hasColumn(a + "_tau") ? truth(0, truth.columnIndex(a + "_tau")) : 0.0;
+    const double expected =
+        truth.hasColumn(a + "_tau") ? truth(0, truth.columnIndex(a + "_tau")) : 0.0;
     const Eigen::VectorXd tau = traj.column(a + "_tau");
     const double rms = std::sqrt((tau.array() - expected).square().mean());
     EXPECT_LT(rms, 15.0) << a << ": RMS error of the recovered torque (N m), true " << expected;
