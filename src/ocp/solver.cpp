@@ -186,8 +186,8 @@ class OcpNlp final : public Nlp {
   /// steps (alpha_pr 1) that are too short to lower the dual infeasibility, at one barrier
   /// parameter, for hundreds of iterations (docs/ocp.md, "Block BFGS on the reconstructions").
   /// With full steps the quadratic model is what is wrong: after kWindow such iterations
-  /// (steps below kShortStep) in which inf_du fell by less than kMinDecrease, the blocks start again from the scaled
-  /// identity (at most once per kWindow iterations).
+  /// (steps below kShortStep) in which inf_du fell by less than kMinDecrease, the blocks start
+  /// again from the scaled identity (at most once per kWindow iterations).
   void resetOnStagnation(const IterationInfo& info) {
     constexpr int kWindow = 10;
     constexpr double kMinDecrease = 0.5, kShortStep = 1e-3;
@@ -199,8 +199,8 @@ class OcpNlp final : public Nlp {
         info.dualInfeasibility < kMinDecrease * then.dualInfeasibility)
       return;
     for (size_t k = history_.size() - kWindow; k < history_.size(); ++k)
-      if (history_[k].restoration || history_[k].alphaPrimal < 1.0 ||
-          history_[k].mu != info.mu || !(history_[k].stepNorm < kShortStep))
+      if (history_[k].restoration || history_[k].alphaPrimal < 1.0 || history_[k].mu != info.mu ||
+          !(history_[k].stepNorm < kShortStep))
         return;
     hess_->reset();
     lastReset_ = info.iteration;

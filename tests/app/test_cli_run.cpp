@@ -41,9 +41,11 @@ TEST(CliRun, AnUnconvergedRunKeepsTheEarlierResults) {
   fs::remove_all(dir.parent_path());
   fs::create_directories(dir);
   std::ofstream(dir / "summary.json") << "earlier";
-  const auto r = runCli("run sprint-contact --quiet --no-figures --threads 1 --set "
-                        "solver.max_iterations=1 -o " + dir.string(),
-                        true);
+  const auto r = runCli(
+      "run sprint-contact --quiet --no-figures --threads 1 --set "
+      "solver.max_iterations=1 -o " +
+          dir.string(),
+      true);
   EXPECT_EQ(r.status, 3) << r.output;
   std::ifstream in(dir / "summary.json");
   const std::string earlier((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
