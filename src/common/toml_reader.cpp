@@ -19,7 +19,9 @@ std::string formatNumber(double v) {
   return s.str();
 }
 
-const char* typeName(const toml::node& n) {
+}  // namespace
+
+const char* tomlTypeName(const toml::node& n) {
   switch (n.type()) {
     case toml::node_type::table:
       return "a table";
@@ -37,6 +39,8 @@ const char* typeName(const toml::node& n) {
       return "a date/time";
   }
 }
+
+namespace {
 
 size_t editDistance(const std::string& a, const std::string& b) {
   std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
@@ -150,7 +154,7 @@ const toml::node& TomlTable::require(const std::string& key) const {
 double TomlTable::number(const std::string& key) const {
   const toml::node& n = require(key);
   auto v = asNumber(n);
-  if (!v) fail(key, std::string("expected a number, got ") + typeName(n));
+  if (!v) fail(key, std::string("expected a number, got ") + tomlTypeName(n));
   if (const std::string problem = numberProblem(*v); !problem.empty()) fail(key, problem);
   return *v;
 }
@@ -180,7 +184,7 @@ double TomlTable::positive(const std::string& key) const {
 bool TomlTable::boolean(const std::string& key) const {
   const toml::node& n = require(key);
   if (auto b = n.as_boolean()) return b->get();
-  fail(key, std::string("expected true or false, got ") + typeName(n));
+  fail(key, std::string("expected true or false, got ") + tomlTypeName(n));
 }
 
 std::optional<bool> TomlTable::optionalBoolean(const std::string& key) const {
@@ -191,7 +195,7 @@ std::optional<bool> TomlTable::optionalBoolean(const std::string& key) const {
 std::string TomlTable::string(const std::string& key) const {
   const toml::node& n = require(key);
   if (auto s = n.as_string()) return s->get();
-  fail(key, std::string("expected a string, got ") + typeName(n));
+  fail(key, std::string("expected a string, got ") + tomlTypeName(n));
 }
 
 std::optional<std::string> TomlTable::optionalString(const std::string& key) const {
@@ -211,7 +215,7 @@ std::string TomlTable::choice(const std::string& key,
 std::vector<double> TomlTable::numbers(const std::string& key) const {
   const toml::node& n = require(key);
   const toml::array* a = n.as_array();
-  if (!a) fail(key, std::string("expected an array of numbers, got ") + typeName(n));
+  if (!a) fail(key, std::string("expected an array of numbers, got ") + tomlTypeName(n));
   std::vector<double> out;
   for (size_t i = 0; i < a->size(); ++i) {
     auto v = asNumber(*a->get(i));
@@ -228,7 +232,7 @@ std::vector<double> TomlTable::numbers(const std::string& key) const {
 std::vector<std::string> TomlTable::strings(const std::string& key) const {
   const toml::node& n = require(key);
   const toml::array* a = n.as_array();
-  if (!a) fail(key, std::string("expected an array of strings, got ") + typeName(n));
+  if (!a) fail(key, std::string("expected an array of strings, got ") + tomlTypeName(n));
   std::vector<std::string> out;
   for (size_t i = 0; i < a->size(); ++i) {
     auto s = a->get(i)->as_string();
@@ -249,7 +253,7 @@ Eigen::Vector3d TomlTable::vector3(const std::string& key) const {
 TomlTable TomlTable::table(const std::string& key) const {
   const toml::node& n = require(key);
   const toml::table* t = n.as_table();
-  if (!t) fail(key, std::string("expected a table, got ") + typeName(n));
+  if (!t) fail(key, std::string("expected a table, got ") + tomlTypeName(n));
   return TomlTable(root_, t, source_, keyPath(key));
 }
 
@@ -261,7 +265,7 @@ std::optional<TomlTable> TomlTable::optionalTable(const std::string& key) const 
 std::vector<TomlTable> TomlTable::tables(const std::string& key) const {
   const toml::node& n = require(key);
   const toml::array* a = n.as_array();
-  if (!a) fail(key, std::string("expected an array of tables, got ") + typeName(n));
+  if (!a) fail(key, std::string("expected an array of tables, got ") + tomlTypeName(n));
   std::vector<TomlTable> out;
   for (size_t i = 0; i < a->size(); ++i) {
     const toml::table* t = a->get(i)->as_table();

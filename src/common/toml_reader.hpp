@@ -94,6 +94,10 @@ std::string formatToml(const toml::table& table, const std::vector<std::string>&
 void writeTomlFile(const std::filesystem::path& file, const toml::table& table,
                    const std::vector<std::string>& comments = {});
 
+/// "a table", "an array", "a string", "an integer", "a number", "a boolean", "a date/time":
+/// the type of a TOML value as the error messages say it.
+const char* tomlTypeName(const toml::node& node);
+
 /// The closest candidate by edit distance, or "" if none is close.
 std::string closestMatch(const std::string& word, const std::vector<std::string>& candidates);
 

@@ -413,25 +413,6 @@ ExperimentSpec readSpec(const TomlTable& t, const std::string& name) {
 
 // ---------------------------------------------------------------- --set
 
-const char* nodeTypeName(const toml::node& n) {
-  switch (n.type()) {
-    case toml::node_type::table:
-      return "a table";
-    case toml::node_type::array:
-      return "an array";
-    case toml::node_type::string:
-      return "a string";
-    case toml::node_type::integer:
-      return "an integer";
-    case toml::node_type::floating_point:
-      return "a number";
-    case toml::node_type::boolean:
-      return "a boolean";
-    default:
-      return "a date/time";
-  }
-}
-
 std::string trimmed(const std::string& s);
 
 std::optional<int64_t> parseInteger(const std::string& text) {
@@ -540,7 +521,7 @@ toml::array replacementFor(const toml::node& existing, const std::string& text,
       break;
     }
     default:
-      fail(std::string("cannot set ") + nodeTypeName(existing));
+      fail(std::string("cannot set ") + tomlTypeName(existing));
   }
   return out;
 }
@@ -595,7 +576,7 @@ void applyOverride(toml::table& root, const Override& o,
                        ": expected a number from 1 to " + count + ", got " + inQuotes(part));
       child = a->get(static_cast<size_t>(*number - 1));
     } else {
-      fail(here, path + " is " + nodeTypeName(*container) + ", not a table");
+      fail(here, path + " is " + tomlTypeName(*container) + ", not a table");
     }
     if (last) {
       auto report = [&](const std::string& message) { fail(here, message); };

@@ -15,23 +15,6 @@ namespace {
 
 constexpr double kGravity_m_s2 = 9.81;
 
-/// "right" / "left" for a point: its name's _r/_l suffix, else the side of the first segment
-/// up its chain that has one (the RSP's tip sits on the prosthesis below the stump).
-std::string sideOf(const Model& model, const std::string& point) {
-  auto suffix = [](const std::string& s) -> std::string {
-    if (s.size() > 2 && s.compare(s.size() - 2, 2, "_r") == 0) return "right";
-    if (s.size() > 2 && s.compare(s.size() - 2, 2, "_l") == 0) return "left";
-    return "";
-  };
-  if (std::string s = suffix(point); !s.empty()) return s;
-  std::string segment = model.points()[model.pointIndex(point)].segment;
-  while (!segment.empty()) {
-    if (std::string s = suffix(segment); !s.empty()) return s;
-    segment = model.segments()[model.segmentIndex(segment)].parent;
-  }
-  return "";
-}
-
 bool isGroundPoint(const std::string& name) {
   for (const char* prefix : {"toe_", "heel_", "hallux_", "hand_"})
     if (name.rfind(prefix, 0) == 0) return true;
@@ -98,7 +81,7 @@ void assignReferenceTimes(const ExperimentSpec& spec, const Model& model,
     const int n = static_cast<int>(groups[g].size());
     for (int k = 0; k < n; ++k) {
       ComposedPhase& c = phases[groups[g][k]];
-      const std::string side = sideOf(model, c.point);
+      const std::string side = sideOfPoint(model, c.point);
       if (!e.side.empty() && !side.empty() && side != e.side)
         throw InputError(src, phaseKey(c.specIndex, "point"),
                          "contact " + std::to_string(g + 1) + " of the sequence is on the " + side +
@@ -321,7 +304,7 @@ LongJumpOcp composeLongJumpOcp(const ExperimentSpec& spec, const Model& model,
     for (const std::string& p : groundPoints) {
       if (contact && p == c.point) continue;
       if (defaultGroundPoints && contact && p.rfind("hallux_", 0) == 0 &&
-          sideOf(model, p) == sideOf(model, c.point))
+          sideOfPoint(model, p) == sideOfPoint(model, c.point))
         continue;
       const bool last = p == endTouchdown, first = p == startLiftoff;
       (last ? (first ? aboveInner : aboveButLast) : (first ? aboveButFirst : above))

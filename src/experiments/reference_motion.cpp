@@ -409,6 +409,10 @@ void readStorageMotion(ReferenceMotion& ref, const ReferenceSpec& spec, const Mo
   checkFiniteCoordinates(file.string(), ref.time, ref.q, model);
 }
 
+}  // namespace
+
+// --- public functions ---------------------------------------------------------------------
+
 std::string sideOfPoint(const Model& model, const std::string& point) {
   auto suffix = [](const std::string& s) -> std::string {
     if (s.size() > 2 && s.compare(s.size() - 2, 2, "_r") == 0) return "right";
@@ -423,10 +427,6 @@ std::string sideOfPoint(const Model& model, const std::string& point) {
     return toString(model.subject().prosthesis->side);
   return "";
 }
-
-}  // namespace
-
-// --- public functions ---------------------------------------------------------------------
 
 std::string contactPointOfFoot(const Model& model, const std::string& foot) {
   std::optional<Side> side;

@@ -75,6 +75,10 @@ std::vector<ContactEvent> detectContacts(const Model& model, const Eigen::Vector
                                          const Eigen::MatrixXd& q, const ReferenceSpec& spec,
                                          const std::vector<std::string>& points);
 
+/// "right" / "left" for a model point: its name's _r/_l suffix, else its segment's, else (the
+/// RSP's segments) the prosthesis' side from the subject; "" when none says.
+std::string sideOfPoint(const Model& model, const std::string& point);
+
 /// A coordinate map from an OpenSim model's coordinates to ours: for each of our DOFs the
 /// source coordinate, a sign, an offset (rad or m, added after the sign) and whether the
 /// source is in degrees (the .mot's inDegrees decides when absent).

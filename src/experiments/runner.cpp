@@ -114,9 +114,8 @@ void runFigures(const fs::path& root, const fs::path& dir, std::ostream* log) {
 
 }  // namespace
 
-std::string codeVersion(const fs::path& root) {
-  const std::string cmd =
-      "git -C '" + root.string() + "' describe --always --dirty --tags 2>/dev/null";
+namespace {
+std::string commandOutput(const std::string& cmd) {
   std::string out;
   if (FILE* pipe = popen(cmd.c_str(), "r")) {
     char buf[256];
@@ -124,7 +123,21 @@ std::string codeVersion(const fs::path& root) {
     pclose(pipe);
   }
   while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
-  return out.empty() ? std::string("longjump ") + LONGJUMP_VERSION : out;
+  return out;
+}
+}  // namespace
+
+std::string codeVersion(const fs::path& root) {
+  const std::string git = "git -C '" + root.string() + "' ";
+  const std::string described = commandOutput(git + "describe --always --tags 2>/dev/null");
+  if (described.empty()) return std::string("longjump ") + LONGJUMP_VERSION;
+  // Dirty means changed code or inputs: results being rewritten (results/,
+  // experiments/results/) do not count, or no committed result could name a clean version.
+  const std::string changed =
+      commandOutput(git +
+                    "status --porcelain --untracked-files=no -- . ':(exclude)experiments/results' "
+                    "':(exclude)results' 2>/dev/null");
+  return changed.empty() ? described : described + "-dirty";
 }
 
 RunResult runExperiment(const ExperimentSpec& spec, const RunOptions& o) {

@@ -408,12 +408,7 @@ nlohmann::json summarizeSolution(const LongJumpOcp& ocp, const ocp::Iterate& sol
                {"horizontal_impulse_Ns", trapezoid(t, fx) + touchdownImpulse.x()},
                {"com_velocity_start_mps", vec2(ss.front()->comVelocity)},
                {"com_velocity_end_mps", vec2(ss.back()->comVelocity)}};
-    {
-      const std::string& p = c.point;
-      cj["side"] = p.size() > 2 && p.substr(p.size() - 2) == "_l" ? "left" : "right";
-      if (c.contactIndex >= 0 && c.contactIndex < static_cast<int>(ref.contacts.size()))
-        cj["side"] = ref.contacts[c.contactIndex].side;
-    }
+    cj["side"] = sideOfPoint(model, c.point);
     if (c.point == "rsp_tip" && model.passiveAnkle()) {
       // Blade compression: the stump end (the prosthesis' proximal segment origin) to the tip,
       // at the peak load against the unloaded reference posture.
