@@ -221,7 +221,7 @@ std::vector<double> TomlTable::numbers(const std::string& key) const {
     auto v = asNumber(*a->get(i));
     if (!v)
       fail(key, "expected an array of finite numbers, element " + std::to_string(i) + " is " +
-                    typeName(*a->get(i)));
+                    tomlTypeName(*a->get(i)));
     if (const std::string problem = numberProblem(*v); !problem.empty())
       fail(key, "element " + std::to_string(i) + ": " + problem);
     out.push_back(*v);
@@ -238,7 +238,7 @@ std::vector<std::string> TomlTable::strings(const std::string& key) const {
     auto s = a->get(i)->as_string();
     if (!s)
       fail(key, "expected an array of strings, element " + std::to_string(i) + " is " +
-                    typeName(*a->get(i)));
+                    tomlTypeName(*a->get(i)));
     out.push_back(s->get());
   }
   return out;
