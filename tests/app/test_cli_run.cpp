@@ -56,6 +56,30 @@ TEST(CliRun, AnUnconvergedRunKeepsTheEarlierResults) {
                         "experiment.toml", "solver.log", "measured_grf.csv"})
     EXPECT_TRUE(fs::exists(staging / f)) << f << "\n" << r.output;
   EXPECT_NE(r.output.find("--resume"), std::string::npos) << r.output;
+  // --resume continues from the staging folder's checkpoint and says so.
+  const auto again = runCli(
+      "run sprint-contact --no-figures --threads 1 --resume --set "
+      "solver.max_iterations=1 -o " +
+          dir.string(),
+      true);
+  EXPECT_EQ(again.status, 3) << again.output;
+  EXPECT_NE(again.output.find("resuming from " + (staging / "checkpoint.json").string()),
+            std::string::npos)
+      << again.output;
+}
+
+TEST(CliRun, CtrlCStopsWithAResumableCheckpointAndNoPublishedResult) {
+  const fs::path dir = fs::temp_directory_path() / "longjump_cli_run_int" / "sprint-contact";
+  fs::remove_all(dir.parent_path());
+  // SIGINT after 8 s (model, reference and composition take about 2 s: it is iterating).
+  const auto r = runCli("run sprint-contact --quiet --no-figures --threads 1 -o " + dir.string(),
+                        true, "timeout --preserve-status -s INT 8 ");
+  EXPECT_EQ(r.status, 3) << r.output;
+  EXPECT_FALSE(fs::exists(dir)) << "an interrupted run published results";
+  const fs::path staging = dir.parent_path() / ".sprint-contact.partial";
+  EXPECT_TRUE(fs::exists(staging / "checkpoint.json")) << r.output;
+  EXPECT_TRUE(fs::exists(staging / "summary.json")) << r.output;
+  EXPECT_NE(r.output.find("User_Requested_Stop"), std::string::npos) << r.output;  // Ipopt's words
 }
 
 }  // namespace

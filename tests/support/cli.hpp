@@ -20,14 +20,16 @@ struct CliResult {
 };
 
 /// `args` are appended to the executable's path (a shell command line: quote as needed).
-/// stderr is merged into `output` when `mergeStderr`, else captured in `error`.
-inline CliResult runCli(const std::string& args, bool mergeStderr = false) {
+/// stderr is merged into `output` when `mergeStderr`, else captured in `error`. `prefix`
+/// goes before the executable (e.g. "timeout -s INT 8 ").
+inline CliResult runCli(const std::string& args, bool mergeStderr = false,
+                        const std::string& prefix = "") {
   CliResult r;
   char errName[] = "/tmp/longjump_cli_stderr_XXXXXX";
   const int fd = mergeStderr ? -1 : mkstemp(errName);
   if (!mergeStderr && fd < 0) return r;
   if (fd >= 0) close(fd);
-  const std::string cmd = std::string(LONGJUMP_CLI) + " " + args +
+  const std::string cmd = prefix + std::string(LONGJUMP_CLI) + " " + args +
                           (mergeStderr ? std::string(" 2>&1") : " 2>" + std::string(errName));
   FILE* pipe = popen(cmd.c_str(), "r");
   if (pipe) {
