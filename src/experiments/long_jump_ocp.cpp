@@ -6,6 +6,7 @@
 
 #include "common/error.hpp"
 #include "common/strings.hpp"
+#include "dynamics/multibody_dynamics.hpp"
 #include "experiments/ocp_functions.hpp"
 #include "model/state_layout.hpp"
 
@@ -14,6 +15,17 @@ namespace longjump::experiments {
 namespace {
 
 constexpr double kGravity_m_s2 = 9.81;
+
+/// y(t) by linear interpolation, held constant beyond the samples.
+double interpolateLinear(const Eigen::VectorXd& time, const Eigen::VectorXd& y, double t) {
+  const int n = static_cast<int>(time.size());
+  if (t <= time[0]) return y[0];
+  if (t >= time[n - 1]) return y[n - 1];
+  const int k =
+      static_cast<int>(std::upper_bound(time.data(), time.data() + n, t) - time.data()) - 1;
+  const double a = (t - time[k]) / (time[k + 1] - time[k]);
+  return (1 - a) * y[k] + a * y[k + 1];
+}
 
 bool isGroundPoint(const std::string& name) {
   for (const char* prefix : {"toe_", "heel_", "hallux_", "hand_"})
@@ -445,16 +457,49 @@ ocp::Iterate guessFromReference(const LongJumpOcp& ocp, const ReferenceMotion& r
   const Model& model = ocp.phases.front().dynamics->model();
   const StateLayout L(model);
   const int nu = L.nact();
-  auto torqueAt = [&](double t) -> Eigen::VectorXd {
-    Eigen::VectorXd tau = Eigen::VectorXd::Zero(nu);
+  // Without given torques: inverse dynamics of the reference (paper: torques "from inverse
+  // dynamics where loads exist"). In flight the load is known (none); in contact the measured
+  // GRF acts at the contact point where it was measured, else none (the stance leg's torques
+  // are then only a start).
+  MultibodyDynamics dyn(model);
+  if (model.passiveAnkle() && ocp.springParameterOffset >= 0) {
+    PassiveSpringDamper s = *model.passiveAnkle();
+    s.stiffness_Nm_per_rad = ocp.parameterGuess[ocp.springParameterOffset];
+    s.damping_Nms_per_rad = ocp.parameterGuess[ocp.springParameterOffset + 1];
+    s.restAngle_rad = ocp.parameterGuess[ocp.springParameterOffset + 2];
+    dyn.setPassiveAnkle(s);
+  }
+  Eigen::VectorXd generalized(model.nq());
+  auto inverseDynamicsAt = [&](const ComposedPhase& c, double t) -> Eigen::VectorXd {
+    std::vector<ExternalLoad> loads;
+    if (c.kind == PhaseKind::Contact && c.contactIndex >= 0 &&
+        c.contactIndex < static_cast<int>(ref.measuredGrf.size())) {
+      const Table& m = ref.measuredGrf[c.contactIndex];
+      const Eigen::VectorXd mt = m.column("time");
+      if (t >= mt[0] && t <= mt[mt.size() - 1]) {
+        ExternalLoad load;
+        const int point = model.pointIndex(c.point);
+        load.segment = model.segmentIndex(model.points()[point].segment);
+        dyn.setState(ref.spline.value(t), ref.spline.derivative(t));
+        load.point = dyn.pointPosition(point);
+        const char* names[] = {"force_x", "force_y", "force_z"};
+        for (int a = 0; a < 3; ++a)
+          if (m.hasColumn(names[a])) load.force[a] = interpolateLinear(mt, m.column(names[a]), t);
+        loads.push_back(load);
+      }
+    }
+    dyn.calcInverseDynamics(ref.spline.value(t), ref.spline.derivative(t),
+                            ref.spline.secondDerivative(t), loads, generalized);
+    Eigen::VectorXd tau(nu);
+    for (int k = 0; k < nu; ++k) tau[k] = generalized[model.actuatedDofs()[k]];
+    return tau;
+  };
+  auto torqueAt = [&](const ComposedPhase& c, double t) -> Eigen::VectorXd {
     const Eigen::VectorXd& T = ref.torqueTime;
-    if (T.size() == 0) return tau;
-    if (t <= T[0]) return ref.torques.row(0).transpose();
-    if (t >= T[T.size() - 1]) return ref.torques.row(T.size() - 1).transpose();
-    const int k =
-        static_cast<int>(std::upper_bound(T.data(), T.data() + T.size(), t) - T.data()) - 1;
-    const double a = (t - T[k]) / (T[k + 1] - T[k]);
-    return ((1 - a) * ref.torques.row(k) + a * ref.torques.row(k + 1)).transpose();
+    if (T.size() == 0) return inverseDynamicsAt(c, t);
+    Eigen::VectorXd tau(nu);
+    for (int k = 0; k < nu; ++k) tau[k] = interpolateLinear(T, ref.torques.col(k), t);
+    return tau;
   };
   std::vector<ocp::PhaseTrajectory> trajectories;
   std::vector<double> durations;
@@ -475,10 +520,10 @@ ocp::Iterate guessFromReference(const LongJumpOcp& ocp, const ReferenceMotion& r
       Eigen::VectorXd x(L.nx());
       L.q(x) = ref.spline.value(t);
       L.qdot(x) = ref.spline.derivative(t);
-      L.tau(x) = torqueAt(t);
+      L.tau(x) = torqueAt(c, t);
       tr.states.col(k) = x;
       constexpr double h = 0.01;  // ID torques are noisy: a 20 ms difference for dtau/dt
-      tr.controls.col(k) = (torqueAt(t + h) - torqueAt(t - h)) / (2 * h);
+      tr.controls.col(k) = (torqueAt(c, t + h) - torqueAt(c, t - h)) / (2 * h);
     }
     trajectories.push_back(std::move(tr));
   }

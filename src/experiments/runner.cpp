@@ -92,39 +92,35 @@ void publish(const fs::path& staging, const fs::path& target) {
   fs::remove_all(old, ec);
 }
 
+/// The output of a shell command (trailing newlines removed) and its exit status.
+std::string commandOutput(const std::string& cmd, int* status = nullptr) {
+  std::string out;
+  int st = -1;
+  if (FILE* pipe = popen(cmd.c_str(), "r")) {
+    char buf[512];
+    while (fgets(buf, sizeof buf, pipe)) out += buf;
+    st = pclose(pipe);
+  }
+  if (status) *status = st;
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  return out;
+}
+
 void runFigures(const fs::path& root, const fs::path& dir, std::ostream* log) {
   const fs::path script = root / "scripts" / "plot_experiment.py";
   if (!fs::exists(script) || !fs::exists("/usr/bin/python3")) {
     if (log) *log << "figures: skipped (" << script.string() << " or /usr/bin/python3 missing)\n";
     return;
   }
-  const std::string cmd = "/usr/bin/python3 '" + script.string() + "' '" + dir.string() + "' 2>&1";
-  std::string output;
   int status = -1;
-  if (FILE* pipe = popen(cmd.c_str(), "r")) {
-    char buf[512];
-    while (fgets(buf, sizeof buf, pipe)) output += buf;
-    status = pclose(pipe);
-  }
+  const std::string output = commandOutput(
+      "/usr/bin/python3 '" + script.string() + "' '" + dir.string() + "' 2>&1", &status);
   if (log) {
     if (status != 0) *log << "warning: the figures were not made (" << script.string() << "):\n";
-    *log << output;
+    *log << output << "\n";
   }
 }
 
-}  // namespace
-
-namespace {
-std::string commandOutput(const std::string& cmd) {
-  std::string out;
-  if (FILE* pipe = popen(cmd.c_str(), "r")) {
-    char buf[256];
-    while (fgets(buf, sizeof buf, pipe)) out += buf;
-    pclose(pipe);
-  }
-  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
-  return out;
-}
 }  // namespace
 
 std::string codeVersion(const fs::path& root) {
