@@ -70,6 +70,20 @@ std::string formatOf(const ReferenceSpec& spec) {
                        ".mot/.sto (OpenSim IK output); or set reference.format");
 }
 
+/// A motion table with one row per time: `longjump simulate` samples a touchdown's instant
+/// before and after the impact (same q, different speeds and torque rates); the later is kept.
+Table readWithoutRepeatedTimes(const fs::path& file) {
+  Table t = Table::readCsv(file);
+  const auto name = motion_columns::findTime(t);
+  if (!name) return t;
+  const int c = t.columnIndex(*name);
+  Table unique(t.names());
+  unique.setSource(t.source());
+  for (int r = 0; r < t.rows(); ++r)
+    if (r + 1 == t.rows() || t(r + 1, c) != t(r, c)) unique.appendRow(t.data().row(r));
+  return unique.rows() < t.rows() ? unique : t;
+}
+
 /// The time column of `table`, checked to increase strictly.
 Eigen::VectorXd timeColumn(const Table& table) {
   const auto name = motion_columns::findTime(table);
@@ -226,7 +240,7 @@ void findEvents(ReferenceMotion& ref, const ReferenceSpec& spec, const Model& mo
 void loadTorques(ReferenceMotion& ref, const ReferenceSpec& spec, const Model& model,
                  const fs::path& root) {
   const fs::path file = resolve(spec.torques, root);
-  const Table t = Table::readCsv(file);
+  const Table t = readWithoutRepeatedTimes(file);
   t.checkHasRows(2);
   ref.torqueTime = timeColumn(t);
   const std::vector<std::string> actuators = model.actuatorNames();
@@ -277,18 +291,8 @@ void loadMeasuredGrf(ReferenceMotion& ref, const ReferenceSpec& spec, const fs::
 /// The frames of a prepared motion CSV and the summary beside it.
 void readPreparedCsv(ReferenceMotion& ref, const fs::path& file, const Model& model,
                      fs::path* summaryFile) {
-  Table t = Table::readCsv(file);
+  const Table t = readWithoutRepeatedTimes(file);
   t.checkHasRows(2);
-  // `longjump simulate` samples a touchdown's instant before and after the impact (same q,
-  // different speeds): keep one row per time, the later.
-  if (const auto name = motion_columns::findTime(t)) {
-    const int c = t.columnIndex(*name);
-    Table unique(t.names());
-    unique.setSource(t.source());
-    for (int r = 0; r < t.rows(); ++r)
-      if (r + 1 == t.rows() || t(r + 1, c) != t(r, c)) unique.appendRow(t.data().row(r));
-    if (unique.rows() < t.rows()) t = unique;
-  }
   ref.time = timeColumn(t);
   ref.q = coordinatesByName(t, model);
   checkFiniteCoordinates(file.string(), ref.time, ref.q, model);
