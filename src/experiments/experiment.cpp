@@ -98,6 +98,7 @@ const Range kContactSpeed{0, 20, true, false, "a speed in m/s, > 0 and <= 20"};
 const Range kLowpass{0, 500, false, false, "a cutoff in Hz from 0 (none) to 500"};
 const Range kTorqueLimit{0, kMaxInputMagnitude, true, false, "a torque in N m, > 0"};
 const Range kTorqueRateLimit{0, kMaxInputMagnitude, true, false, "a torque rate in N m/s, > 0"};
+const Range kSpeedLimit{0, 1e4, true, false, "a speed in rad/s or m/s, > 0 and at most 1e4"};
 const Range kAny{-kMaxInputMagnitude, kMaxInputMagnitude, false, false, "a number"};
 // The subject file's ranges for the prosthesis (model/subject.cpp).
 const Range kStiffness{1, 1e6, false, false, "a stiffness in N m/rad from 1 to 1e6"};
@@ -318,6 +319,9 @@ ConstraintSpec readConstraints(const TomlTable& t) {
   c.torqueLimit_Nm = numberOr(t, "torque_limit_Nm", kTorqueLimit, c.torqueLimit_Nm);
   c.torqueRateLimit_Nm_per_s =
       numberOr(t, "torque_rate_limit_Nm_per_s", kTorqueRateLimit, c.torqueRateLimit_Nm_per_s);
+  c.speedLimit_rad_per_s =
+      numberOr(t, "speed_limit_rad_per_s", kSpeedLimit, c.speedLimit_rad_per_s);
+  c.speedLimit_m_per_s = numberOr(t, "speed_limit_m_per_s", kSpeedLimit, c.speedLimit_m_per_s);
   t.rejectUnknownKeys();
   return c;
 }
@@ -654,7 +658,9 @@ toml::table experimentTable(const ExperimentSpec& spec) {
                           {"takeoff_behind_board", c.takeoffBehindBoard},
                           {"board_x_m", c.boardX_m},
                           {"torque_limit_Nm", c.torqueLimit_Nm},
-                          {"torque_rate_limit_Nm_per_s", c.torqueRateLimit_Nm_per_s}};
+                          {"torque_rate_limit_Nm_per_s", c.torqueRateLimit_Nm_per_s},
+                          {"speed_limit_rad_per_s", c.speedLimit_rad_per_s},
+                          {"speed_limit_m_per_s", c.speedLimit_m_per_s}};
   toml::table parameters;
   for (const auto& [name, p] : spec.parameters) {
     toml::table t{{"value", p.value}, {"estimate", p.estimate}};

@@ -104,6 +104,10 @@ struct ConstraintSpec {
   double torqueLimit_Nm = 1500;
   /// Bounds on u = dtau/dt (N m/s, symmetric).
   double torqueRateLimit_Nm_per_s = 1e5;
+  /// Speed bounds (symmetric) of rotational and translational coordinates. Not widened to the
+  /// reference's: an IK reference's speeds are partly differentiated noise.
+  double speedLimit_rad_per_s = 50;
+  double speedLimit_m_per_s = 20;
 };
 
 /// An OCP parameter of the dynamics: the RSP ankle's stiffness k (N m/rad), damping d

@@ -27,8 +27,11 @@ double interpolateLinear(const Eigen::VectorXd& time, const Eigen::VectorXd& y, 
   return (1 - a) * y[k] + a * y[k + 1];
 }
 
+/// The default points held above the ground. Not the hallux: a rigid foot that lands
+/// plantar-flexed on the ball puts the toe tip below the ground, where a real forefoot bends
+/// at the metatarsophalangeal joint (list it in above_ground to hold it anyway).
 bool isGroundPoint(const std::string& name) {
-  for (const char* prefix : {"toe_", "heel_", "hallux_", "hand_"})
+  for (const char* prefix : {"toe_", "heel_", "hand_"})
     if (name.rfind(prefix, 0) == 0) return true;
   return name == "rsp_tip";
 }
@@ -230,21 +233,14 @@ LongJumpOcp composeLongJumpOcp(const ExperimentSpec& spec, const Model& model,
   }
   for (int i = 0; i < nq; ++i) {
     const bool translation = model.dofs()[i].kind == DofKind::Translational;
-    L.qdot(xLower)[i] = translation ? -20.0 : -50.0;
-    L.qdot(xUpper)[i] = translation ? 20.0 : 50.0;
+    const double limit =
+        translation ? spec.constraints.speedLimit_m_per_s : spec.constraints.speedLimit_rad_per_s;
+    L.qdot(xLower)[i] = -limit;
+    L.qdot(xUpper)[i] = limit;
   }
-  {
-    // Speeds likewise: 1.5 times the reference's where it is faster.
-    const ReferenceMotion& r = *reference;
-    for (int k = 0; k < r.time.size(); ++k) {
-      if (r.time[k] < spec.reference.start_s || r.time[k] > spec.reference.end_s) continue;
-      const Eigen::VectorXd v = r.spline.derivative(r.time[k]);
-      for (int i = 0; i < nq; ++i) {
-        L.qdot(xLower)[i] = std::min(L.qdot(xLower)[i], 1.5 * v[i]);
-        L.qdot(xUpper)[i] = std::max(L.qdot(xUpper)[i], 1.5 * v[i]);
-      }
-    }
-  }
+  // Speeds are not widened to the reference's: an IK reference's speeds are differentiated
+  // noise in places (the sprint's arms exceed 100 rad/s), and a guess inside these bounds is
+  // what Ipopt starts from (widening them made the sprint reconstruction diverge).
   L.tau(xLower).setConstant(-spec.constraints.torqueLimit_Nm);
   L.tau(xUpper).setConstant(spec.constraints.torqueLimit_Nm);
   const Eigen::VectorXd uLimit =
@@ -310,12 +306,12 @@ LongJumpOcp composeLongJumpOcp(const ExperimentSpec& spec, const Model& model,
     const std::string startLiftoff =
         i > 0 && out.phases[i - 1].kind == PhaseKind::Contact ? out.phases[i - 1].point : "";
 
-    // Points above the ground (not the phase's own contact point; a ball contact lets the
-    // hallux of the same foot go where a rigid forefoot takes it).
+    // Points above the ground (not the phase's own contact point; a listed hallux is let go
+    // in a ball contact of its foot, where a rigid forefoot takes it below the ground).
     std::vector<PointComponent> above, aboveButLast, aboveButFirst, aboveInner;
     for (const std::string& p : groundPoints) {
       if (contact && p == c.point) continue;
-      if (defaultGroundPoints && contact && p.rfind("hallux_", 0) == 0 &&
+      if (contact && p.rfind("hallux_", 0) == 0 &&
           sideOfPoint(model, p) == sideOfPoint(model, c.point))
         continue;
       const bool last = p == endTouchdown, first = p == startLiftoff;

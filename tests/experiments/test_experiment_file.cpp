@@ -199,6 +199,8 @@ void expectSameSpec(const ExperimentSpec& a, const ExperimentSpec& b) {
   EXPECT_EQ(ca.grfNonNegative, cb.grfNonNegative);
   EXPECT_EQ(ca.liftoffZeroForce, cb.liftoffZeroForce);
   EXPECT_EQ(ca.endAtWindow, cb.endAtWindow);
+  EXPECT_EQ(ca.speedLimit_rad_per_s, cb.speedLimit_rad_per_s);
+  EXPECT_EQ(ca.speedLimit_m_per_s, cb.speedLimit_m_per_s);
   EXPECT_EQ(ca.aboveGround, cb.aboveGround);
   EXPECT_EQ(ca.takeoffBehindBoard, cb.takeoffBehindBoard);
   EXPECT_EQ(ca.boardX_m, cb.boardX_m);

@@ -8,6 +8,9 @@
 //    experiment's bounds.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -15,10 +18,13 @@
 #include "common/paths.hpp"
 #include "common/read_file.hpp"
 #include "experiments/experiment.hpp"
+#include "experiments/long_jump_ocp.hpp"
+#include "experiments/reference_motion.hpp"
 #include "experiments/runner.hpp"
 #include "io/table.hpp"
 #include "model/model.hpp"
 #include "model/subject.hpp"
+#include "ocp/transcription.hpp"
 
 using namespace longjump;
 namespace fs = std::filesystem;
@@ -135,6 +141,41 @@ TEST(NamedExperiments, CommittedSolutionsAreDynamicallyConsistent) {
     ++checked;
   }
   EXPECT_GE(checked, 2) << "committed results in " << dir.string();
+}
+
+}  // namespace
+
+namespace {
+
+// The whole composed NLP of a named experiment against central differences: every function
+// the composition adds (tracking, control, GRF, touchdown, ground, end time) in place, with
+// free durations, at the reference guess. One interval per phase keeps it near a minute.
+ocp::DerivativeCheckReport checkComposed(const std::string& name, const std::vector<int>& phases,
+                                         int intervals) {
+  std::vector<experiments::Override> set;
+  for (int p : phases)
+    set.push_back({"phases." + std::to_string(p) + ".intervals", std::to_string(intervals)});
+  set.push_back({"solver.relative_tolerance", "1e-11"});
+  const experiments::ExperimentSpec spec =
+      experiments::readExperiment(experiments::findExperiment(name, root()), set);
+  const Model model = Model::build(loadSubject(resolveSubjectFile(spec.subject, root())),
+                                   parseVariant(spec.variant));
+  auto ref = std::make_shared<const experiments::ReferenceMotion>(
+      experiments::loadReferenceMotion(spec.reference, model, root(), fs::path()));
+  const experiments::LongJumpOcp lj = experiments::composeLongJumpOcp(spec, model, ref);
+  ocp::MultipleShooting nlp(lj.problem);
+  const ocp::Iterate guess = experiments::guessFromReference(lj, *ref);
+  ocp::DerivativeCheckOptions o;
+  o.perturbation = 1e-5;
+  // The tracking term's time columns are central differences of the reference splines in t
+  // and agree to 3e-4 (scaled) here; a missing or wrong term is O(1).
+  o.tolerance = 1e-3;
+  return ocp::checkDerivatives(nlp, nlp.pack(guess), o);
+}
+
+TEST(NamedExperiments, ComposedNlpDerivativesMatchCentralDifferences) {
+  const ocp::DerivativeCheckReport r = checkComposed("push-off", {1, 3, 4}, 1);
+  EXPECT_TRUE(r.passed) << r.format();
 }
 
 }  // namespace
