@@ -310,8 +310,14 @@ SignalAgreement compareSignals(const Eigen::VectorXd& modelTime, const Eigen::Ve
                                const Eigen::VectorXd& measured) {
   const int n = static_cast<int>(measuredTime.size());
   if (n < 2 || modelTime.size() < 2) return {std::numeric_limits<double>::quiet_NaN(), 0};
+  // The model's force is zero outside its contact (a shorter contact than the plate's is
+  // compared as such, not held at its last value).
   Eigen::VectorXd m(n);
-  for (int k = 0; k < n; ++k) m[k] = interpolate(modelTime, model, measuredTime[k]);
+  const double t0 = modelTime[0], t1 = modelTime[modelTime.size() - 1];
+  for (int k = 0; k < n; ++k)
+    m[k] = measuredTime[k] < t0 || measuredTime[k] > t1
+               ? 0.0
+               : interpolate(modelTime, model, measuredTime[k]);
   const Eigen::VectorXd a = m.array() - m.mean(), b = measured.array() - measured.mean();
   const double denom = std::sqrt(a.squaredNorm() * b.squaredNorm());
   return {denom > 0 ? a.dot(b) / denom : std::numeric_limits<double>::quiet_NaN(),

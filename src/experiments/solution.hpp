@@ -56,7 +56,8 @@ TrackingError calcTrackingError(const LongJumpOcp& ocp, const ocp::Iterate& solu
                                 const ReferenceMotion& reference);
 
 /// Agreement of a model force with a measured one over the measured samples (model
-/// interpolated linearly at the measured times): Pearson r and RMSE.
+/// interpolated linearly at the measured times, zero outside its own samples: the contact):
+/// Pearson r and RMSE.
 struct SignalAgreement {
   double r = 0;
   double rmse = 0;
