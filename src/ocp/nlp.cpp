@@ -158,7 +158,7 @@ class TnlpAdapter : public Ipopt::TNLP {
   }
 
   bool intermediate_callback(Ipopt::AlgorithmMode mode, Index iter, Number obj_value, Number inf_pr,
-                             Number inf_du, Number mu, Number d_norm, Number, Number alpha_du,
+                             Number inf_du, Number mu, Number d_norm, Number reg, Number alpha_du,
                              Number alpha_pr, Index ls_trials, const Ipopt::IpoptData*,
                              Ipopt::IpoptCalculatedQuantities*) override {
     IterationInfo info;
@@ -168,6 +168,7 @@ class TnlpAdapter : public Ipopt::TNLP {
     info.dualInfeasibility = inf_du;
     info.mu = mu;
     info.stepNorm = d_norm;
+    info.regularization = reg;
     info.alphaPrimal = alpha_pr;
     info.alphaDual = alpha_du;
     info.lineSearchTrials = ls_trials;

@@ -36,6 +36,7 @@ struct IterationInfo {
   double dualInfeasibility = 0;
   double mu = 0;
   double stepNorm = 0;
+  double regularization = 0;  ///< Ipopt's delta_w of the inertia correction (0: none)
   double alphaPrimal = 0;
   double alphaDual = 0;
   int lineSearchTrials = 0;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <string>
 #include <unordered_map>
 
 namespace longjump::ocp::detail {
@@ -18,6 +20,11 @@ long long key(int r, int c) { return (static_cast<long long>(r) << 32) | static_
 }  // namespace
 
 BlockHessian::BlockHessian(const Layout& L, bool gaussNewton) : L_(L), gaussNewton_(gaussNewton) {
+  if (const char* m = std::getenv("LONGJUMP_BLOCK_UPDATE")) {
+    const std::string v = m;
+    if (v == "sr1") mode_ = UpdateMode::Sr1;
+    else if (v.rfind("bfgs", 0) == 0 && v.size() > 4) dampingThreshold_ = std::stod(v.substr(4));
+  }
   std::unordered_map<long long, int> map;
   auto idx = [&](int r, int c) {
     if (r < c) std::swap(r, c);
@@ -121,11 +128,11 @@ void BlockHessian::update(const Eigen::VectorXd& z, double sigma, const double* 
       }
       const Eigen::VectorXd Bs = B * s;
       const double sBs = s.dot(Bs);
-      if (!(sBs > 0) || !std::isfinite(sBs)) {
+      if ((mode_ == UpdateMode::Bfgs && !(sBs > 0)) || !std::isfinite(sBs)) {
         ++skipped;
         continue;
       }
-      if (sy <= 1e-12 * sBs) {
+      if (mode_ == UpdateMode::Bfgs && sy <= 1e-12 * sBs) {
         // No (or negative) curvature along s, e.g. an element that is linear in its variables:
         // remove the curvature along s instead of keeping a damped 20 % of it.
         B.noalias() -= (Bs * Bs.transpose()) / sBs;
@@ -133,11 +140,31 @@ void BlockHessian::update(const Eigen::VectorXd& z, double sigma, const double* 
         ++damped;
         continue;
       }
+      if (mode_ == UpdateMode::Sr1) {
+        // Symmetric rank one: may become indefinite (Ipopt's inertia correction handles that);
+        // skipped when the denominator is small (Nocedal & Wright 6.26, scaled variables).
+        const Eigen::VectorXd d = y - Bs;
+        const double sd = s.dot(d);
+        double ns = 0, nd = 0;
+        for (int a = 0; a < m; ++a) {
+          const double sc = L_.zs[el.vars[a]];
+          ns += (s[a] / sc) * (s[a] / sc);
+          nd += (d[a] * sc) * (d[a] * sc);
+        }
+        if (!(std::abs(sd) >= 1e-8 * std::sqrt(ns * nd)) || !d.allFinite()) {
+          ++skipped;
+          continue;
+        }
+        B.noalias() += (d * d.transpose()) / sd;
+        B = 0.5 * (B + B.transpose()).eval();
+        ++updates;
+        continue;
+      }
       // Powell damping keeps the block positive definite.
       Eigen::VectorXd r = y;
       double sr = sy;
-      if (sy < 0.2 * sBs) {
-        const double theta = 0.8 * sBs / (sBs - sy);
+      if (sy < dampingThreshold_ * sBs) {
+        const double theta = (1 - dampingThreshold_) * sBs / (sBs - sy);
         r = theta * y + (1 - theta) * Bs;
         sr = s.dot(r);
         ++damped;

@@ -31,11 +31,15 @@ class BlockHessian {
   /// update): the way out of a stagnating approximation (docs/ocp.md, "Block BFGS resets").
   void reset();
 
+  enum class UpdateMode { Bfgs, Sr1 };
+
   long updates = 0, skipped = 0, damped = 0, tinySteps = 0, resets = 0;
 
  private:
   const Layout& L_;
   bool gaussNewton_;
+  UpdateMode mode_ = UpdateMode::Bfgs;
+  double dampingThreshold_ = 0.2;  ///< Powell: damp when s'y < threshold s'Bs
   std::vector<Eigen::MatrixXd> B_;           ///< per element
   std::vector<bool> initialised_;            ///< first update scales B0
   std::vector<std::vector<int>> hessIndex_;  ///< per element: lower-triangle value indices
