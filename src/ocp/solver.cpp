@@ -398,6 +398,21 @@ SolveResult Solver::solve(const Iterate& guess) {
     }
   }
   if (o.progress) {
+    if (r.iterate.constraintMultipliers.size() == nlp.numConstraints()) {
+      // The largest multipliers (times the row scale gs): a degenerate constraint shows here
+      // first (docs/ocp.md, "Block BFGS on the reconstructions").
+      const detail::Layout& L = nlp.layout();
+      std::vector<int> order(L.m);
+      for (int i = 0; i < L.m; ++i) order[i] = i;
+      auto mag = [&](int i) { return std::abs(r.iterate.constraintMultipliers[i] * L.gs[i]); };
+      const int k = std::min(L.m, 5);
+      std::partial_sort(order.begin(), order.begin() + k, order.end(),
+                        [&](int a, int b) { return mag(a) > mag(b); });
+      *o.progress << "  largest multipliers x row scale:";
+      for (int j = 0; j < k; ++j)
+        *o.progress << (j ? "; " : " ") << L.constraintName(order[j]) << " " << mag(order[j]);
+      *o.progress << "\n";
+    }
     if (const detail::BlockHessian* h = ocpNlp.blockHessian())
       *o.progress << "  block updates: " << h->updates << " updated, " << h->damped
                   << " damped, " << h->skipped << " skipped, " << h->resets << " resets\n";
