@@ -165,14 +165,15 @@ class OcpNlp final : public Nlp {
     char buf[200];
     if (info.iteration == 0 || linesPrinted_ % 25 == 0) {
       os << " iter   objective      inf_pr   inf_du  lg(mu)  ||d||    alpha_du alpha_pr ls"
-            "   time[s]  s/iter\n";
+            "   time[s]  s/iter  lg(rg)\n";
     }
     std::snprintf(
-        buf, sizeof buf, "%4d%s %14.7e  %7.1e  %7.1e  %5.1f  %7.1e  %7.1e  %7.1e %2d %9.2f %7.3f\n",
+        buf, sizeof buf, "%4d%s %14.7e  %7.1e  %7.1e  %5.1f  %7.1e  %7.1e  %7.1e %2d %9.2f %7.3f %5.1f\n",
         info.iteration, info.restoration ? "r" : " ", info.objective, info.primalInfeasibility,
         info.dualInfeasibility, info.mu > 0 ? std::log10(info.mu) : -99.0, info.stepNorm,
         info.alphaDual, info.alphaPrimal, info.lineSearchTrials, info.seconds,
-        info.seconds - lastProgressSeconds_);
+        info.seconds - lastProgressSeconds_,
+        info.regularization > 0 ? std::log10(info.regularization) : -99.0);
     lastProgressSeconds_ = info.seconds;
     os << buf << std::flush;
     ++linesPrinted_;
@@ -211,6 +212,7 @@ class OcpNlp final : public Nlp {
   }
 
  public:
+  const detail::BlockHessian* blockHessian() const { return hess_.get(); }
   long hessianResets() const { return hess_ ? hess_->resets : 0; }
 
  private:
@@ -395,7 +397,27 @@ SolveResult Solver::solve(const Iterate& guess) {
       if (o.progress) *o.progress << "warning: final iterate not written: " << e.what() << "\n";
     }
   }
-  if (o.progress) *o.progress << formatSummary(r);
+  if (o.progress) {
+    if (r.iterate.constraintMultipliers.size() == nlp.numConstraints()) {
+      // The largest multipliers (times the row scale gs): a degenerate constraint shows here
+      // first (docs/ocp.md, "Block BFGS on the reconstructions").
+      const detail::Layout& L = nlp.layout();
+      std::vector<int> order(L.m);
+      for (int i = 0; i < L.m; ++i) order[i] = i;
+      auto mag = [&](int i) { return std::abs(r.iterate.constraintMultipliers[i] * L.gs[i]); };
+      const int k = std::min(L.m, 5);
+      std::partial_sort(order.begin(), order.begin() + k, order.end(),
+                        [&](int a, int b) { return mag(a) > mag(b); });
+      *o.progress << "  largest multipliers x row scale:";
+      for (int j = 0; j < k; ++j)
+        *o.progress << (j ? "; " : " ") << L.constraintName(order[j]) << " " << mag(order[j]);
+      *o.progress << "\n";
+    }
+    if (const detail::BlockHessian* h = ocpNlp.blockHessian())
+      *o.progress << "  block updates: " << h->updates << " updated, " << h->damped
+                  << " damped, " << h->skipped << " skipped, " << h->resets << " resets\n";
+    *o.progress << formatSummary(r);
+  }
   return r;
 }
 
