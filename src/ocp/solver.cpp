@@ -167,13 +167,14 @@ class OcpNlp final : public Nlp {
       os << " iter   objective      inf_pr   inf_du  lg(mu)  ||d||    alpha_du alpha_pr ls"
             "   time[s]  s/iter  lg(rg)\n";
     }
-    std::snprintf(
-        buf, sizeof buf, "%4d%s %14.7e  %7.1e  %7.1e  %5.1f  %7.1e  %7.1e  %7.1e %2d %9.2f %7.3f %5.1f\n",
-        info.iteration, info.restoration ? "r" : " ", info.objective, info.primalInfeasibility,
-        info.dualInfeasibility, info.mu > 0 ? std::log10(info.mu) : -99.0, info.stepNorm,
-        info.alphaDual, info.alphaPrimal, info.lineSearchTrials, info.seconds,
-        info.seconds - lastProgressSeconds_,
-        info.regularization > 0 ? std::log10(info.regularization) : -99.0);
+    std::snprintf(buf, sizeof buf,
+                  "%4d%s %14.7e  %7.1e  %7.1e  %5.1f  %7.1e  %7.1e  %7.1e %2d %9.2f %7.3f %5.1f\n",
+                  info.iteration, info.restoration ? "r" : " ", info.objective,
+                  info.primalInfeasibility, info.dualInfeasibility,
+                  info.mu > 0 ? std::log10(info.mu) : -99.0, info.stepNorm, info.alphaDual,
+                  info.alphaPrimal, info.lineSearchTrials, info.seconds,
+                  info.seconds - lastProgressSeconds_,
+                  info.regularization > 0 ? std::log10(info.regularization) : -99.0);
     lastProgressSeconds_ = info.seconds;
     os << buf << std::flush;
     ++linesPrinted_;
@@ -414,8 +415,8 @@ SolveResult Solver::solve(const Iterate& guess) {
       *o.progress << "\n";
     }
     if (const detail::BlockHessian* h = ocpNlp.blockHessian())
-      *o.progress << "  block updates: " << h->updates << " updated, " << h->damped
-                  << " damped, " << h->skipped << " skipped, " << h->resets << " resets\n";
+      *o.progress << "  block updates: " << h->updates << " updated, " << h->damped << " damped, "
+                  << h->skipped << " skipped, " << h->resets << " resets\n";
     *o.progress << formatSummary(r);
   }
   return r;

@@ -149,13 +149,14 @@ namespace {
 
 // The whole composed NLP of a named experiment against central differences: every function
 // the composition adds (tracking, control, GRF, touchdown, ground, end time) in place, with
-// free durations, at the reference guess. One interval per phase keeps it near a minute.
+// free durations, at the reference guess (two intervals per phase: one 60 ms interval of the
+// simulated push-off's spinning free foot is too ill-conditioned for differences).
 ocp::DerivativeCheckReport checkComposed(const std::string& name, const std::vector<int>& phases,
                                          int intervals) {
   std::vector<experiments::Override> set;
   for (int p : phases)
     set.push_back({"phases." + std::to_string(p) + ".intervals", std::to_string(intervals)});
-  set.push_back({"solver.relative_tolerance", "1e-11"});
+  set.push_back({"solver.relative_tolerance", "1e-9"});
   const experiments::ExperimentSpec spec =
       experiments::readExperiment(experiments::findExperiment(name, root()), set);
   const Model model = Model::build(loadSubject(resolveSubjectFile(spec.subject, root())),
@@ -174,7 +175,7 @@ ocp::DerivativeCheckReport checkComposed(const std::string& name, const std::vec
 }
 
 TEST(NamedExperiments, ComposedNlpDerivativesMatchCentralDifferences) {
-  const ocp::DerivativeCheckReport r = checkComposed("push-off", {1, 3, 4}, 1);
+  const ocp::DerivativeCheckReport r = checkComposed("push-off", {1, 3, 4}, 2);
   EXPECT_TRUE(r.passed) << r.format();
 }
 

@@ -22,8 +22,10 @@ long long key(int r, int c) { return (static_cast<long long>(r) << 32) | static_
 BlockHessian::BlockHessian(const Layout& L, bool gaussNewton) : L_(L), gaussNewton_(gaussNewton) {
   if (const char* m = std::getenv("LONGJUMP_BLOCK_UPDATE")) {
     const std::string v = m;
-    if (v == "sr1") mode_ = UpdateMode::Sr1;
-    else if (v.rfind("bfgs", 0) == 0 && v.size() > 4) dampingThreshold_ = std::stod(v.substr(4));
+    if (v == "sr1")
+      mode_ = UpdateMode::Sr1;
+    else if (v.rfind("bfgs", 0) == 0 && v.size() > 4)
+      dampingThreshold_ = std::stod(v.substr(4));
   }
   std::unordered_map<long long, int> map;
   auto idx = [&](int r, int c) {

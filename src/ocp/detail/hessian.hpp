@@ -39,7 +39,7 @@ class BlockHessian {
   const Layout& L_;
   bool gaussNewton_;
   UpdateMode mode_ = UpdateMode::Bfgs;
-  double dampingThreshold_ = 0.2;  ///< Powell: damp when s'y < threshold s'Bs
+  double dampingThreshold_ = 0.2;            ///< Powell: damp when s'y < threshold s'Bs
   std::vector<Eigen::MatrixXd> B_;           ///< per element
   std::vector<bool> initialised_;            ///< first update scales B0
   std::vector<std::vector<int>> hessIndex_;  ///< per element: lower-triangle value indices
