@@ -88,8 +88,8 @@ TEST(Model, NamesFollowTheConventions) {
   EXPECT_FALSE(a3.hasPoint("toe_r"));
   EXPECT_FALSE(a3.hasPoint("hallux_r"));
   const Model& na = model("nonamputee", Variant::TwoDPlus);
-  for (const char* p : {"toe_r", "heel_r", "hallux_r", "toe_l", "heel_l", "hallux_l", "hand_r",
-                        "hand_l", "head"})
+  for (const char* p :
+       {"toe_r", "heel_r", "hallux_r", "toe_l", "heel_l", "hallux_l", "hand_r", "hand_l", "head"})
     EXPECT_TRUE(na.hasPoint(p)) << p;
   // The hallux is the foot's distal end: ahead of the ball on the sole, one foot length from
   // the heel.
