@@ -214,7 +214,6 @@ class OcpNlp final : public Nlp {
 
  public:
   const detail::BlockHessian* blockHessian() const { return hess_.get(); }
-  long hessianResets() const { return hess_ ? hess_->resets : 0; }
 
  private:
   bool writeCheckpoint(const IterationInfo& info) {

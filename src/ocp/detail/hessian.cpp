@@ -10,12 +10,6 @@ namespace longjump::ocp::detail {
 
 namespace {
 constexpr double kInitialScale = 0.1;
-/// Steps shorter than this in the scaled variables (inf-norm per block) update nothing. Off
-/// (0): at 1e-7 the warm start at the optimum (test_ocp WarmStart.MultipliersRestartAtTheOptimum)
-/// froze its Hessian (15 instead of < 11 iterations), and integrator noise was not what stalled
-/// the sprint reconstructions (the same stall at rtol 1e-10; docs/ocp.md, "Block BFGS on the
-/// reconstructions").
-constexpr double kMinScaledStep = 0;
 long long key(int r, int c) { return (static_cast<long long>(r) << 32) | static_cast<unsigned>(c); }
 }  // namespace
 
@@ -47,10 +41,7 @@ BlockHessian::BlockHessian(const Layout& L, bool gaussNewton) : L_(L), gaussNewt
   for (int e = 0; e < ne; ++e) {
     const Element& el = L.elements[e];
     const int m = static_cast<int>(el.vars.size());
-    B_[e] = Eigen::MatrixXd::Zero(m, m);
-    // kInitialScale x identity in the scaled variables (iterations on the textbook problems: 1 ->
-    // 12/31/25/25, 0.1 -> 10/21/17/15, 0.01 -> 13/22/16/15; see BENCHMARKS.md).
-    for (int a = 0; a < m; ++a) B_[e](a, a) = kInitialScale / (L.zs[el.vars[a]] * L.zs[el.vars[a]]);
+    setInitialBlock(e);
     for (int a = 0; a < m; ++a)
       for (int b = 0; b <= a; ++b) hessIndex_[e].push_back(idx(el.vars[a], el.vars[b]));
     auto local = [&](const std::vector<int>& cols) {
@@ -103,13 +94,6 @@ void BlockHessian::update(const Eigen::VectorXd& z, double sigma, const double* 
       const double ss = s.squaredNorm();
       if (ss == 0.0) {
         ++skipped;
-        continue;
-      }
-      double scaledStep = 0;
-      for (int a = 0; a < m; ++a)
-        scaledStep = std::max(scaledStep, std::abs(s[a]) / L_.zs[el.vars[a]]);
-      if (scaledStep < kMinScaledStep) {
-        ++tinySteps;
         continue;
       }
       Eigen::MatrixXd& B = B_[e];
@@ -187,14 +171,18 @@ void BlockHessian::update(const Eigen::VectorXd& z, double sigma, const double* 
   havePoint_ = true;
 }
 
+void BlockHessian::setInitialBlock(size_t e) {
+  // kInitialScale x identity in the scaled variables (iterations on the textbook problems: 1 ->
+  // 12/31/25/25, 0.1 -> 10/21/17/15, 0.01 -> 13/22/16/15; see BENCHMARKS.md).
+  const Element& el = L_.elements[e];
+  const int m = static_cast<int>(el.vars.size());
+  B_[e] = Eigen::MatrixXd::Zero(m, m);
+  for (int a = 0; a < m; ++a) B_[e](a, a) = kInitialScale / (L_.zs[el.vars[a]] * L_.zs[el.vars[a]]);
+  initialised_[e] = false;
+}
+
 void BlockHessian::reset() {
-  for (size_t e = 0; e < B_.size(); ++e) {
-    const Element& el = L_.elements[e];
-    B_[e].setZero();
-    for (size_t a = 0; a < el.vars.size(); ++a)
-      B_[e](a, a) = kInitialScale / (L_.zs[el.vars[a]] * L_.zs[el.vars[a]]);
-    initialised_[e] = false;
-  }
+  for (size_t e = 0; e < B_.size(); ++e) setInitialBlock(e);
   ++resets;
 }
 

@@ -33,7 +33,7 @@ class BlockHessian {
 
   enum class UpdateMode { Bfgs, Sr1 };
 
-  long updates = 0, skipped = 0, damped = 0, tinySteps = 0, resets = 0;
+  long updates = 0, skipped = 0, damped = 0, resets = 0;
 
  private:
   const Layout& L_;
@@ -46,6 +46,8 @@ class BlockHessian {
   std::vector<std::vector<int>> blockLocal_, partLocal_;  ///< local var index per column
   std::vector<std::vector<int>> gnIndex_;                 ///< per part (least squares)
   std::vector<int> rows_, cols_;
+  /// Block e to the scaled identity, to be Shanno-Phua rescaled at its next update.
+  void setInitialBlock(size_t e);
   bool havePoint_ = false;
   Eigen::VectorXd z_, jac_, grad_;
 };
