@@ -11,6 +11,16 @@
 
 namespace longjump {
 
+double interpolateLinear(const Eigen::VectorXd& time, const Eigen::VectorXd& y, double at) {
+  const int n = static_cast<int>(time.size());
+  if (at <= time[0]) return y[0];
+  if (at >= time[n - 1]) return y[n - 1];
+  const int k =
+      static_cast<int>(std::upper_bound(time.data(), time.data() + n, at) - time.data()) - 1;
+  const double a = (at - time[k]) / (time[k + 1] - time[k]);
+  return (1 - a) * y[k] + a * y[k + 1];
+}
+
 namespace {
 
 std::string num(double v) {

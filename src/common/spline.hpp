@@ -12,6 +12,11 @@
 
 namespace longjump {
 
+/// Linear interpolation of samples (time[k], y[k]), time increasing, held constant beyond
+/// them (y[0] before, y[n-1] after): torques of a reference at node times, a model force at a
+/// plate's sample times.
+double interpolateLinear(const Eigen::VectorXd& time, const Eigen::VectorXd& y, double at);
+
 enum class SplineEnd { NotAKnot, Natural, Clamped };
 
 struct SplineOptions {

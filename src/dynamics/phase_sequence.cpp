@@ -7,16 +7,20 @@
 
 namespace longjump {
 
-std::string PhaseSpec::label() const {
+std::string toString(PhaseKind kind) {
   switch (kind) {
     case PhaseKind::Flight:
       return "flight";
     case PhaseKind::Touchdown:
-      return "touchdown:" + point;
+      return "touchdown";
     case PhaseKind::Contact:
-      return "contact:" + point;
+      return "contact";
   }
   return "";
+}
+
+std::string PhaseSpec::label() const {
+  return kind == PhaseKind::Flight ? toString(kind) : toString(kind) + ":" + point;
 }
 
 namespace {

@@ -12,6 +12,9 @@ class Model;
 
 enum class PhaseKind { Flight, Touchdown, Contact };
 
+/// "flight", "touchdown", "contact" (the kind keys of experiment files).
+std::string toString(PhaseKind kind);
+
 struct PhaseSpec {
   PhaseKind kind = PhaseKind::Flight;
   std::string point;          ///< contact point of touchdown/contact phases, "" in flight

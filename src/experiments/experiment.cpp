@@ -218,10 +218,6 @@ PhaseDefaults readPhaseDefaults(const TomlTable& t) {
   return d;
 }
 
-std::string kindName(PhaseKind k) {
-  return k == PhaseKind::Flight ? "flight" : k == PhaseKind::Touchdown ? "touchdown" : "contact";
-}
-
 bool isNameCharacter(char c) {
   return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
 }
@@ -629,7 +625,7 @@ toml::table experimentTable(const ExperimentSpec& spec) {
                         {"coordinate_map", r.coordinateMap}};
   toml::array phases;
   for (const auto& p : spec.phases) {
-    toml::table t{{"kind", kindName(p.kind)}, {"name", p.name}};
+    toml::table t{{"kind", toString(p.kind)}, {"name", p.name}};
     if (!p.point.empty()) t.insert("point", p.point);
     if (p.kind != PhaseKind::Touchdown) {
       t.insert("intervals", static_cast<int64_t>(p.intervals));

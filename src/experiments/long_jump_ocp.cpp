@@ -5,27 +5,16 @@
 #include <set>
 
 #include "common/error.hpp"
+#include "common/spline.hpp"
 #include "common/strings.hpp"
 #include "dynamics/multibody_dynamics.hpp"
 #include "experiments/ocp_functions.hpp"
+#include "model/model_description.hpp"
 #include "model/state_layout.hpp"
 
 namespace longjump::experiments {
 
 namespace {
-
-constexpr double kGravity_m_s2 = 9.81;
-
-/// y(t) by linear interpolation, held constant beyond the samples.
-double interpolateLinear(const Eigen::VectorXd& time, const Eigen::VectorXd& y, double t) {
-  const int n = static_cast<int>(time.size());
-  if (t <= time[0]) return y[0];
-  if (t >= time[n - 1]) return y[n - 1];
-  const int k =
-      static_cast<int>(std::upper_bound(time.data(), time.data() + n, t) - time.data()) - 1;
-  const double a = (t - time[k]) / (time[k + 1] - time[k]);
-  return (1 - a) * y[k] + a * y[k + 1];
-}
 
 /// The default points held above the ground. Not the hallux: a rigid foot that lands
 /// plantar-flexed on the ball puts the toe tip below the ground, where a real forefoot bends
@@ -257,7 +246,7 @@ LongJumpOcp composeLongJumpOcp(const ExperimentSpec& spec, const Model& model,
       model, std::shared_ptr<const CubicSplineSet>(reference, &reference->spline),
       out.trackingWeights);
   auto control = std::make_shared<const ControlResidual>(L);
-  const double bodyWeight_N = model.totalMass() * kGravity_m_s2;
+  const double bodyWeight_N = model.totalMass() * model.description().gravity_m_s2;
 
   // The take-off: the last contact that a flight follows.
   int takeoff = -1;

@@ -69,18 +69,16 @@ std::unique_ptr<ocp::Workspace> VerticalContactForce::createWorkspace() const {
   return contact_->createWorkspace();
 }
 
-namespace {
-Eigen::VectorXd phaseParameters(const std::vector<int>& map, ocp::VectorIn p) {
+Eigen::VectorXd selectParameters(const std::vector<int>& map, ocp::VectorIn p) {
   Eigen::VectorXd out(map.size());
   for (size_t i = 0; i < map.size(); ++i) out[i] = p[map[i]];
   return out;
 }
-}  // namespace
 
 void VerticalContactForce::calc(ocp::Workspace& ws, const ocp::NodePoint&, ocp::VectorIn x,
                                 ocp::VectorIn, ocp::VectorIn p, ocp::VectorOut out) const {
   Eigen::VectorXd lambda(contact_->contact()->size());
-  contact_->calcContactForce(ws, x, phaseParameters(parameterMap_, p), lambda);
+  contact_->calcContactForce(ws, x, selectParameters(parameterMap_, p), lambda);
   out[0] = lambda[zRow_];
 }
 
@@ -91,7 +89,7 @@ bool VerticalContactForce::calcJacobian(ocp::Workspace& ws, const ocp::NodePoint
   Eigen::MatrixXd dx(m, x.size()), dp(m, parameterMap_.size());
   dx.setZero();
   dp.setZero();
-  contact_->calcContactForceJacobian(ws, x, phaseParameters(parameterMap_, p), dx, dp);
+  contact_->calcContactForceJacobian(ws, x, selectParameters(parameterMap_, p), dx, dp);
   gx = dx.row(zRow_);
   for (size_t i = 0; i < parameterMap_.size(); ++i) gp(0, parameterMap_[i]) += dp(zRow_, i);
   return true;

@@ -57,6 +57,10 @@ class ControlResidual final : public ocp::NodeFunction {
   StateLayout layout_;
 };
 
+/// The entries of the global parameter vector p a phase or function uses, in its order
+/// (Phase::parameterMap).
+Eigen::VectorXd selectParameters(const std::vector<int>& map, ocp::VectorIn p);
+
 /// The vertical ground reaction force F_z (N) of a contact phase's point.
 /// `parameterMap` maps the phase dynamics' parameters into the global vector p.
 class VerticalContactForce final : public ocp::NodeFunction {

@@ -71,14 +71,13 @@ ocp::SolverOptions solverOptions(const ExperimentSpec& spec, const RunOptions& o
   return s;
 }
 
-void writeText(const fs::path& file, const std::string& text) { writeFileAtomically(file, text); }
-
 /// Replaces `target` by `staging` (rename the old one aside first, then remove it).
 void publish(const fs::path& staging, const fs::path& target) {
   std::error_code ec;
   const fs::path old = target.parent_path() / ("." + target.filename().string() + ".old");
   fs::remove_all(old, ec);
-  if (fs::exists(target)) {
+  const bool earlier = fs::exists(target);
+  if (earlier) {
     fs::rename(target, old, ec);
     if (ec)
       throw InputError(target.string(), "",
@@ -86,7 +85,8 @@ void publish(const fs::path& staging, const fs::path& target) {
   }
   fs::rename(staging, target, ec);
   if (ec) {
-    fs::rename(old, target);  // put the earlier results back
+    std::error_code ignored;
+    if (earlier) fs::rename(old, target, ignored);  // put the earlier results back
     throw InputError(target.string(), "", "cannot publish the results: " + ec.message());
   }
   fs::remove_all(old, ec);
@@ -219,11 +219,8 @@ RunResult runExperiment(const ExperimentSpec& spec, const RunOptions& o) {
   summary["iterations"] = r.solve.iterations;
   summary["seconds"] = r.solve.timing.total;
   summary["objective"] = r.solve.objective;
-  nlohmann::json terms = nlohmann::json::array();
-  for (const auto& t : r.solve.breakdown)
-    terms.push_back({{"name", t.name}, {"kind", t.kind}, {"weight", t.weight}, {"value", t.value}});
-  summary["objective_terms"] = terms;
   summary["solver"] = ocp::summaryJson(r.solve);
+  summary["objective_terms"] = summary["solver"]["objective_terms"];
   {
     // The split of an iteration: the constraint and objective functions' share is their
     // thread-seconds spread over the threads, against the whole solve's wall time.
@@ -241,7 +238,15 @@ RunResult runExperiment(const ExperimentSpec& spec, const RunOptions& o) {
          tb.total > 0 ? r.solve.evaluation.functionSeconds / threads / tb.total : 0.0}};
   }
   summary["code_version"] = codeVersion(o.projectRoot);
-  summary["command"] = "longjump run " + spec.name;
+  // The command that made these results, with the overrides and folder it was given.
+  std::string command = "longjump run " + spec.name;
+  for (const Override& ov : spec.overrides) command += " --set " + ov.key + "=" + ov.value;
+  if (!o.outputDir.empty()) {
+    std::error_code relEc;
+    const fs::path rel = fs::relative(o.outputDir, o.projectRoot, relEc);
+    command += " -o " + (relEc || rel.empty() || *rel.begin() == ".." ? o.outputDir : rel).string();
+  }
+  summary["command"] = command;
   summary["reference"] = {{"motion", spec.reference.motion},
                           {"start_s", spec.reference.start_s},
                           {"end_s", spec.reference.end_s}};
@@ -255,7 +260,7 @@ RunResult runExperiment(const ExperimentSpec& spec, const RunOptions& o) {
   if (!reference->measuredGrf.empty())
     measuredGrfTable(*reference).writeCsv(staging / "measured_grf.csv");
   ocp::saveIterate(staging / "iterate.json", composed.problem, sol, ocp::summaryJson(r.solve));
-  writeText(staging / "summary.json", summary.dump(2) + "\n");
+  writeFileAtomically(staging / "summary.json", summary.dump(2) + "\n");
   if (o.figures) runFigures(o.projectRoot, staging, &out);
   out.flush();
   logFile.close();

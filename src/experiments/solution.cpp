@@ -7,21 +7,19 @@
 
 #include "common/cvodes_core.hpp"
 #include "common/error.hpp"
+#include "common/spline.hpp"
 #include "dynamics/multibody_dynamics.hpp"
+#include "experiments/ocp_functions.hpp"
 #include "io/trajectory_table.hpp"
+#include "model/model_description.hpp"
 #include "model/workspace.hpp"
 
 namespace longjump::experiments {
 
 namespace {
 
-constexpr double kGravity_m_s2 = 9.81;
-
 Eigen::VectorXd phaseParameters(const ocp::Problem& P, int phase, const Eigen::VectorXd& p) {
-  const std::vector<int>& map = P.phases[phase].parameterMap;
-  Eigen::VectorXd out(map.size());
-  for (size_t i = 0; i < map.size(); ++i) out[i] = p[map[i]];
-  return out;
+  return selectParameters(P.phases[phase].parameterMap, p);
 }
 
 /// u at relative time a in [0, 1] of interval k (piecewise linear or constant controls).
@@ -75,30 +73,9 @@ double trapezoid(const Eigen::VectorXd& t, const Eigen::VectorXd& y) {
   return sum;
 }
 
-double interpolate(const Eigen::VectorXd& t, const Eigen::VectorXd& y, double at) {
-  if (at <= t[0]) return y[0];
-  if (at >= t[t.size() - 1]) return y[y.size() - 1];
-  const int k =
-      static_cast<int>(std::upper_bound(t.data(), t.data() + t.size(), at) - t.data()) - 1;
-  const double a = (at - t[k]) / (t[k + 1] - t[k]);
-  return (1 - a) * y[k] + a * y[k + 1];
-}
-
 nlohmann::json vec2(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.z()}); }
 nlohmann::json vec3(const Eigen::Vector3d& v) {
   return nlohmann::json::array({v.x(), v.y(), v.z()});
-}
-
-std::string kindName(PhaseKind k) {
-  switch (k) {
-    case PhaseKind::Flight:
-      return "flight";
-    case PhaseKind::Touchdown:
-      return "touchdown";
-    case PhaseKind::Contact:
-      return "contact";
-  }
-  return "?";
 }
 
 }  // namespace
@@ -317,7 +294,7 @@ SignalAgreement compareSignals(const Eigen::VectorXd& modelTime, const Eigen::Ve
   for (int k = 0; k < n; ++k)
     m[k] = measuredTime[k] < t0 || measuredTime[k] > t1
                ? 0.0
-               : interpolate(modelTime, model, measuredTime[k]);
+               : interpolateLinear(modelTime, model, measuredTime[k]);
   const Eigen::VectorXd a = m.array() - m.mean(), b = measured.array() - measured.mean();
   const double denom = std::sqrt(a.squaredNorm() * b.squaredNorm());
   return {denom > 0 ? a.dot(b) / denom : std::numeric_limits<double>::quiet_NaN(),
@@ -331,7 +308,8 @@ nlohmann::json summarizeSolution(const LongJumpOcp& ocp, const ocp::Iterate& sol
   const ocp::Problem& P = ocp.problem;
   const Model& model = ocp.phases.front().dynamics->model();
   const StateLayout L(model);
-  const double mass = model.totalMass(), weight = mass * kGravity_m_s2;
+  const double g = model.description().gravity_m_s2;
+  const double mass = model.totalMass(), weight = mass * g;
   json s;
   s["body_mass_kg"] = mass;
   const TrackingError e = calcTrackingError(ocp, sol, ref);
@@ -350,7 +328,7 @@ nlohmann::json summarizeSolution(const LongJumpOcp& ocp, const ocp::Iterate& sol
   }
   for (size_t k = 0; k < spec.phases.size(); ++k)
     phases.push_back({{"name", spec.phases[k].name},
-                      {"kind", kindName(spec.phases[k].kind)},
+                      {"kind", toString(spec.phases[k].kind)},
                       {"point", spec.phases[k].point},
                       {"start_s", start[k]},
                       {"end_s", end[k]},
@@ -503,9 +481,9 @@ nlohmann::json summarizeSolution(const LongJumpOcp& ocp, const ocp::Iterate& sol
     md.setState(model.referenceQ(), Eigen::VectorXd::Zero(model.nq()));
     const double zLanding = 0.5 * md.centerOfMass().z();
     const double dz = lo.com.z() - zLanding;
-    const double disc = v.z() * v.z() + 2 * kGravity_m_s2 * dz;
+    const double disc = v.z() * v.z() + 2 * g * dz;
     if (disc >= 0) {
-      const double tf = (v.z() + std::sqrt(disc)) / kGravity_m_s2;
+      const double tf = (v.z() + std::sqrt(disc)) / g;
       const double board = spec.constraints.boardX_m;
       s["jump_distance_parabolic_m"] = (lo.com.x() - board) + v.x() * tf;
       s["landing_com_height_assumed_m"] = zLanding;
