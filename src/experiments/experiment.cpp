@@ -367,7 +367,9 @@ GuessSpec readGuess(const TomlTable& t) {
 
 SolverSpec readSolver(const TomlTable& t) {
   SolverSpec s;
-  s.hessian = choiceOr(t, "hessian", {"block-bfgs", "limited-memory"}, s.hessian);
+  s.hessian =
+      choiceOr(t, "hessian", {"gauss-newton", "gauss-newton-bfgs", "block-bfgs", "limited-memory"},
+               s.hessian);
   s.maxIterations = intOr(t, "max_iterations", 1, 100000, s.maxIterations);
   s.tolerance = numberOr(t, "tolerance", kTolerance, s.tolerance);
   s.acceptableTolerance = numberOr(t, "acceptable_tolerance", kTolerance, s.acceptableTolerance);

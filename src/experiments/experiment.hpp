@@ -125,7 +125,11 @@ struct GuessSpec {
 };
 
 struct SolverSpec {
-  std::string hessian = "block-bfgs";  ///< "block-bfgs" or "limited-memory"
+  /// "gauss-newton-bfgs" (Gauss-Newton, then a structured BFGS of the constraints' curvature
+  /// near feasibility), "gauss-newton" (the least-squares blocks alone: constrained
+  /// Gauss-Newton), "block-bfgs" (ocp::BlockUpdate) or "limited-memory" (Ipopt's L-BFGS);
+  /// docs/ocp.md, "Constrained Gauss-Newton".
+  std::string hessian = "gauss-newton-bfgs";
   int maxIterations = 500;
   double tolerance = 1e-6;
   double acceptableTolerance = 1e-4;

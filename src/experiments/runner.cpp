@@ -58,8 +58,12 @@ class TeeBuf final : public std::streambuf {
 ocp::SolverOptions solverOptions(const ExperimentSpec& spec, const RunOptions& o,
                                  std::ostream* progress) {
   ocp::SolverOptions s;
-  s.hessian = spec.solver.hessian == "limited-memory" ? ocp::HessianApproximation::LimitedMemory
-                                                      : ocp::HessianApproximation::BlockBfgs;
+  const std::string& h = spec.solver.hessian;
+  s.hessian = h == "limited-memory" ? ocp::HessianApproximation::LimitedMemory
+                                    : ocp::HessianApproximation::BlockBfgs;
+  s.blockUpdate = h == "gauss-newton"        ? ocp::BlockUpdate::None
+                  : h == "gauss-newton-bfgs" ? ocp::BlockUpdate::GaussNewtonBfgs
+                                             : ocp::BlockUpdate::Bfgs;
   s.maxIterations = spec.solver.maxIterations;
   s.tolerance = spec.solver.tolerance;
   s.acceptableTolerance = spec.solver.acceptableTolerance;

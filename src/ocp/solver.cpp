@@ -51,7 +51,8 @@ class OcpNlp final : public Nlp {
          const Iterate& guess)
       : opt_(options), nlp_(nlp), L_(nlp.layout()), z0_(z0), guess_(guess) {
     if (opt_.hessian == HessianApproximation::BlockBfgs)
-      hess_ = std::make_unique<detail::BlockHessian>(L_, opt_.gaussNewton);
+      hess_ = std::make_unique<detail::BlockHessian>(L_, opt_.gaussNewton,
+                                                     initialBlockMode(opt_.blockUpdate));
   }
 
   int numVariables() const override { return L_.n; }
@@ -118,7 +119,7 @@ class OcpNlp final : public Nlp {
     if (!hess_ || !derivatives(x)) return false;
     const auto t0 = std::chrono::steady_clock::now();
     const detail::Evaluator& ev = nlp_.evaluator();
-    hess_->update(derivZ_, objFactor, lambda, jac_, ev.gradParts);
+    hess_->update(derivZ_, objFactor, lambda, jac_, ev.gradParts, ev.lsqJac);
     hess_->values(objFactor, ev.lsqJac, values);
     hessianSeconds += since(t0);
     return true;
@@ -129,6 +130,13 @@ class OcpNlp final : public Nlp {
     last = info;
     if (opt_.progress) printProgress(*opt_.progress, info);
     resetOnStagnation(info);
+    if (hess_ && opt_.blockUpdate == BlockUpdate::GaussNewtonBfgs && !hess_->learning() &&
+        !info.restoration && info.primalInfeasibility < 100 * opt_.constraintTolerance) {
+      hess_->setLearning(true);
+      if (opt_.progress)
+        *opt_.progress << "     structured BFGS of the constraint curvature from here (inf_pr "
+                       << info.primalInfeasibility << ")\n";
+    }
     if (!opt_.checkpointFile.empty() && haveDerivs_ &&
         info.iteration % std::max(1, opt_.checkpointEvery) == 0 && !writeCheckpoint(info) &&
         opt_.checkpointFailureStops) {
@@ -191,25 +199,43 @@ class OcpNlp final : public Nlp {
   /// (steps below kShortStep) in which inf_du fell by less than kMinDecrease, the blocks start
   /// again from the scaled identity (at most once per kWindow iterations).
   void resetOnStagnation(const IterationInfo& info) {
-    constexpr int kWindow = 10;
+    // Gauss-Newton with structured BFGS restarts sooner and at any step length: its blocks
+    // hold only the learnt part, and Gauss-Newton alone is what makes the fast progress.
+    const bool structured = opt_.blockUpdate == BlockUpdate::GaussNewtonBfgs;
+    const int kWindow = structured ? 5 : 10;
     constexpr double kMinDecrease = 0.5, kShortStep = 1e-3;
     if (!hess_) return;
     history_.push_back(info);
-    if (info.iteration - lastReset_ < kWindow || history_.size() < kWindow + 1) return;
+    if (info.iteration - lastReset_ < kWindow || history_.size() < kWindow + 1u) return;
     const IterationInfo& then = history_[history_.size() - 1 - kWindow];
     if (!(info.dualInfeasibility > 100 * opt_.tolerance) ||
         info.dualInfeasibility < kMinDecrease * then.dualInfeasibility)
       return;
     for (size_t k = history_.size() - kWindow; k < history_.size(); ++k)
-      if (history_[k].restoration || history_[k].alphaPrimal < 1.0 || history_[k].mu != info.mu ||
-          !(history_[k].stepNorm < kShortStep))
+      if (history_[k].restoration || history_[k].mu != info.mu ||
+          (!structured && (history_[k].alphaPrimal < 1.0 || !(history_[k].stepNorm < kShortStep))))
         return;
-    hess_->reset();
     lastReset_ = info.iteration;
+    // Nothing learnt, nothing to forget.
+    if (opt_.blockUpdate == BlockUpdate::None || (structured && !hess_->learning())) return;
+    hess_->reset();
     if (opt_.progress)
-      *opt_.progress << "     block BFGS reset: " << kWindow
-                     << " short full steps without halving the dual infeasibility "
-                     << info.dualInfeasibility << "\n";
+      *opt_.progress << "     block " << (structured ? "curvature" : "BFGS")
+                     << " reset: " << kWindow << (structured ? " iterations" : " short full steps")
+                     << " without halving the dual infeasibility " << info.dualInfeasibility
+                     << "\n";
+  }
+
+  static detail::BlockHessian::UpdateMode initialBlockMode(BlockUpdate u) {
+    switch (u) {
+      case BlockUpdate::None:
+        return detail::BlockHessian::UpdateMode::None;
+      case BlockUpdate::GaussNewtonBfgs:
+        return detail::BlockHessian::UpdateMode::StructuredBfgs;
+      case BlockUpdate::Bfgs:
+        break;
+    }
+    return detail::BlockHessian::UpdateMode::Bfgs;
   }
 
  public:

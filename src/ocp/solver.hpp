@@ -33,9 +33,23 @@ enum class HessianApproximation {
   BlockBfgs,
 };
 
+/// The update rule of the BlockBfgs blocks (docs/ocp.md, "Constrained Gauss-Newton").
+enum class BlockUpdate {
+  Bfgs,  ///< Powell-damped BFGS; reset to the scaled identity on stagnation
+  /// No updates: the Gauss-Newton blocks of the least-squares terms alone, the curvature of
+  /// the constraints dropped (constrained Gauss-Newton, Bock 1984; MUSCOD-II's choice for
+  /// least-squares objectives). For tracking problems only: other terms get no curvature.
+  None,
+  /// Gauss-Newton plus undamped block BFGS of the remaining curvature, started from zero and
+  /// kept positive semidefinite: Gauss-Newton's steps where it suffices, the curvature it
+  /// misses learnt along the steps actually taken.
+  GaussNewtonBfgs,
+};
+
 struct SolverOptions {
   HessianApproximation hessian = HessianApproximation::BlockBfgs;
   bool gaussNewton = true;  ///< Gauss-Newton blocks for least-squares terms (BlockBfgs only)
+  BlockUpdate blockUpdate = BlockUpdate::Bfgs;
   int maxIterations = 1000;
   double tolerance = 1e-6;  ///< Ipopt tol (scaled NLP)
   double acceptableTolerance = 1e-4;

@@ -362,7 +362,7 @@ TEST(ExperimentFile, DefaultsAreFilledIn) {
   EXPECT_DOUBLE_EQ(s.constraints.torqueLimit_Nm, 1500);
   EXPECT_TRUE(s.parameters.empty());
   EXPECT_EQ(s.guess.from, "reference");
-  EXPECT_EQ(s.solver.hessian, "block-bfgs");
+  EXPECT_EQ(s.solver.hessian, "gauss-newton-bfgs");
   EXPECT_EQ(s.solver.maxIterations, 500);
   EXPECT_EQ(s.solver.threads, 2);
   EXPECT_EQ(s.solver.integrator, IntegratorMethod::Bdf);

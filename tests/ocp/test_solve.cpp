@@ -7,7 +7,9 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <sstream>
+#include <tuple>
 
 #include "common/error.hpp"
 #include "ocp/examples.hpp"
@@ -33,7 +35,15 @@ struct OptimumCase {
   const char* example;
   HessianApproximation hessian;
   double tolerance;  ///< relative, on the objective
+  BlockUpdate update = BlockUpdate::Bfgs;
 };
+
+const char* hessianName(const OptimumCase& c) {
+  if (c.hessian == HessianApproximation::LimitedMemory) return "limited-memory";
+  return c.update == BlockUpdate::None              ? "gauss-newton"
+         : c.update == BlockUpdate::GaussNewtonBfgs ? "gauss-newton-bfgs"
+                                                    : "block-bfgs";
+}
 
 class KnownOptimum : public ::testing::TestWithParam<OptimumCase> {};
 
@@ -42,7 +52,9 @@ class KnownOptimum : public ::testing::TestWithParam<OptimumCase> {};
 TEST_P(KnownOptimum, MatchesAnalyticValue) {
   const OptimumCase c = GetParam();
   Example ex = makeExample(c.example);
-  Solver solver(ex.problem, quiet(c.hessian));
+  SolverOptions o = quiet(c.hessian);
+  o.blockUpdate = c.update;
+  Solver solver(ex.problem, o);
   SolveResult r = solver.solve(ex.guess);
   ASSERT_TRUE(r.success()) << toString(r.status) << " " << r.statusText;
   // Ipopt's own words, the same as the muscle fit's (ocp/nlp.hpp).
@@ -65,9 +77,7 @@ TEST_P(KnownOptimum, MatchesAnalyticValue) {
   for (const auto& t : r.breakdown) sum += t.contribution();
   EXPECT_NEAR(sum, r.objective, 1e-9 * std::max(1.0, std::abs(r.objective)));
   std::printf("[ iterations ] %-22s %-14s %3d iterations, objective %.10g (known %.10g)\n",
-              ex.name.c_str(),
-              c.hessian == HessianApproximation::BlockBfgs ? "block-bfgs" : "limited-memory",
-              r.iterations, r.objective, expected);
+              ex.name.c_str(), hessianName(c), r.iterations, r.objective, expected);
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -76,6 +86,10 @@ INSTANTIATE_TEST_SUITE_P(
                       OptimumCase{"double-integrator", HessianApproximation::LimitedMemory, 1e-6},
                       OptimumCase{"double-integrator-pwc", HessianApproximation::BlockBfgs, 1e-6},
                       OptimumCase{"double-integrator-lsq", HessianApproximation::BlockBfgs, 1e-6},
+                      OptimumCase{"double-integrator-lsq", HessianApproximation::BlockBfgs, 1e-6,
+                                  BlockUpdate::None},
+                      OptimumCase{"double-integrator-lsq", HessianApproximation::BlockBfgs, 1e-6,
+                                  BlockUpdate::GaussNewtonBfgs},
                       OptimumCase{"bryson-denham", HessianApproximation::BlockBfgs, 1e-6},
                       OptimumCase{"bryson-denham", HessianApproximation::LimitedMemory, 1e-6},
                       OptimumCase{"min-time", HessianApproximation::BlockBfgs, 1e-6},
@@ -83,12 +97,106 @@ INSTANTIATE_TEST_SUITE_P(
                       OptimumCase{"bouncing-ball", HessianApproximation::BlockBfgs, 1e-6},
                       OptimumCase{"bouncing-ball", HessianApproximation::LimitedMemory, 1e-6}),
     [](const auto& info) {
-      std::string n = std::string(info.param.example) +
-                      (info.param.hessian == HessianApproximation::BlockBfgs ? "_block" : "_lbfgs");
+      std::string n = std::string(info.param.example) + "_" + hessianName(info.param);
       for (char& ch : n)
         if (ch == '-') ch = '_';
       return n;
     });
+
+// On a linear system with a least-squares objective the Gauss-Newton blocks are the exact
+// Hessian of the Lagrangian (the constraints have no curvature): constrained Gauss-Newton needs
+// no curvature to learn and so fewer iterations than the block BFGS, which starts from a scaled
+// identity.
+TEST(GaussNewton, IsExactOnALinearLeastSquaresProblem) {
+  Example ex = makeExample("double-integrator-lsq");
+  auto solve = [&](BlockUpdate u) {
+    SolverOptions o = quiet();
+    o.blockUpdate = u;
+    return Solver(ex.problem, o).solve(ex.guess);
+  };
+  const SolveResult gn = solve(BlockUpdate::None), bfgs = solve(BlockUpdate::Bfgs);
+  ASSERT_TRUE(gn.success() && bfgs.success());
+  EXPECT_NEAR(gn.objective, bfgs.objective, 1e-7 * std::abs(bfgs.objective));
+  EXPECT_LT(gn.iterations, bfgs.iterations);
+}
+
+// A nonlinear tracking problem with a large residual: a pendulum, theta'' = -9.81 sin(theta)
+// + u, tracks theta_ref = 1.2 sin(2 pi t) over 1 s from rest at 0, with a small control
+// weight: the constraints' curvature (sin) is far from negligible, which is what the
+// Gauss-Newton variants leave out or learn. Each Hessian approximation changes the steps, never
+// the solution: all reach the same optimum.
+Problem pendulumTracking() {
+  Problem p;
+  p.name = "pendulum-tracking";
+  Phase ph;
+  ph.name = "swing";
+  ph.dynamics = std::make_shared<LambdaDynamics>(
+      2, 1, 0,
+      [](double, VectorIn x, VectorIn u, VectorIn, VectorOut xd) {
+        xd[0] = x[1];
+        xd[1] = -9.81 * std::sin(x[0]) + u[0];
+      },
+      [](double, VectorIn x, VectorIn, VectorIn, MatrixOut fx, MatrixOut fu, MatrixOut) {
+        fx(0, 1) = 1;
+        fx(1, 0) = -9.81 * std::cos(x[0]);
+        fu(1, 0) = 1;
+      });
+  ph.numIntervals = 12;
+  ph.controlType = ControlType::PiecewiseLinear;
+  ph.duration = {1.0, 1.0, 1.0};
+  ph.initialStateBounds = Bounds::fixed(Eigen::Vector2d(0, 0));
+  ph.controlScale = Eigen::VectorXd::Constant(1, 10);
+  LeastSquaresTerm track;
+  track.name = "tracking";
+  track.residual = std::make_shared<LambdaNodeFunction>(
+      1,
+      [](const NodePoint& at, VectorIn x, VectorIn, VectorIn, VectorOut r) {
+        r[0] = (x[0] - 1.2 * std::sin(2 * M_PI * at.t)) / 0.05;
+      },
+      [](const NodePoint&, VectorIn, VectorIn, VectorIn, MatrixOut gx, MatrixOut, MatrixOut) {
+        gx(0, 0) = 1 / 0.05;
+      });
+  for (int k = 0; k <= ph.numIntervals; ++k) track.nodes.push_back(k);
+  ph.leastSquaresTerms.push_back(track);
+  LeastSquaresTerm effort;
+  effort.name = "control";
+  effort.weight = 1e-3;
+  effort.residual = std::make_shared<LambdaNodeFunction>(
+      1, [](const NodePoint&, VectorIn, VectorIn u, VectorIn, VectorOut r) { r[0] = u[0]; },
+      [](const NodePoint&, VectorIn, VectorIn, VectorIn, MatrixOut, MatrixOut gu, MatrixOut) {
+        gu(0, 0) = 1;
+      });
+  for (int k = 0; k <= ph.numIntervals; ++k) effort.nodes.push_back(k);
+  ph.leastSquaresTerms.push_back(effort);
+  p.phases.push_back(ph);
+  p.objectiveScale = 10.0;
+  return p;
+}
+
+TEST(GaussNewton, AllHessianApproximationsReachTheSameTrackingOptimum) {
+  const Problem p = pendulumTracking();
+  const Iterate guess = linearGuess(p, {Eigen::Vector2d(0, 0)}, {Eigen::Vector2d(0, 0)},
+                                    {Eigen::VectorXd::Zero(1)}, {1.0}, Eigen::VectorXd());
+  std::map<std::string, SolveResult> r;
+  for (auto [name, h, u] :
+       {std::tuple{"gauss-newton", HessianApproximation::BlockBfgs, BlockUpdate::None},
+        std::tuple{"gauss-newton-bfgs", HessianApproximation::BlockBfgs,
+                   BlockUpdate::GaussNewtonBfgs},
+        std::tuple{"block-bfgs", HessianApproximation::BlockBfgs, BlockUpdate::Bfgs},
+        std::tuple{"limited-memory", HessianApproximation::LimitedMemory, BlockUpdate::Bfgs}}) {
+    SolverOptions o = quiet(h);
+    o.blockUpdate = u;
+    r[name] = Solver(p, o).solve(guess);
+    ASSERT_TRUE(r[name].success()) << name << " " << r[name].statusText;
+    std::printf("[ iterations ] pendulum-tracking %-18s %3d iterations, objective %.10g\n", name,
+                r[name].iterations, r[name].objective);
+  }
+  // The residual is large: the optimum is far from a perfect track (a check that the problem
+  // has the curvature this test is about).
+  EXPECT_GT(r["block-bfgs"].objective, 1.0);
+  for (const auto& [name, res] : r)
+    EXPECT_NEAR(res.objective, r["block-bfgs"].objective, 1e-6 * r["block-bfgs"].objective) << name;
+}
 
 // The discrete optimum of the piecewise-constant double integrator converges to the continuous
 // one as 12/(1 - 1/N^2).

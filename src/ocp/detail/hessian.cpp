@@ -2,25 +2,19 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
-#include <string>
 #include <unordered_map>
 
 namespace longjump::ocp::detail {
 
 namespace {
 constexpr double kInitialScale = 0.1;
+/// Scaled steps below this are integrator noise for the structured updates (rtol 1e-8).
+constexpr double kNoiseStep = 1e-9;
 long long key(int r, int c) { return (static_cast<long long>(r) << 32) | static_cast<unsigned>(c); }
 }  // namespace
 
-BlockHessian::BlockHessian(const Layout& L, bool gaussNewton) : L_(L), gaussNewton_(gaussNewton) {
-  if (const char* m = std::getenv("LONGJUMP_BLOCK_UPDATE")) {
-    const std::string v = m;
-    if (v == "sr1")
-      mode_ = UpdateMode::Sr1;
-    else if (v.rfind("bfgs", 0) == 0 && v.size() > 4)
-      dampingThreshold_ = std::stod(v.substr(4));
-  }
+BlockHessian::BlockHessian(const Layout& L, bool gaussNewton, UpdateMode mode)
+    : L_(L), gaussNewton_(gaussNewton), mode_(mode) {
   std::unordered_map<long long, int> map;
   auto idx = [&](int r, int c) {
     if (r < c) std::swap(r, c);
@@ -64,9 +58,10 @@ BlockHessian::BlockHessian(const Layout& L, bool gaussNewton) : L_(L), gaussNewt
 }
 
 void BlockHessian::update(const Eigen::VectorXd& z, double sigma, const double* lambda,
-                          const Eigen::VectorXd& jac, const Eigen::VectorXd& gradParts) {
+                          const Eigen::VectorXd& jac, const Eigen::VectorXd& gradParts,
+                          const std::vector<Eigen::MatrixXd>& lsqJac) {
   if (havePoint_ && z == z_) return;
-  if (havePoint_) {
+  if (havePoint_ && mode_ != UpdateMode::None) {
     for (size_t e = 0; e < L_.elements.size(); ++e) {
       const Element& el = L_.elements[e];
       const int m = static_cast<int>(el.vars.size());
@@ -98,6 +93,10 @@ void BlockHessian::update(const Eigen::VectorXd& z, double sigma, const double* 
       }
       Eigen::MatrixXd& B = B_[e];
       const double sy = s.dot(y);
+      if (mode_ == UpdateMode::StructuredBfgs) {
+        if (learning_) structuredUpdate(e, B, s, y, sigma, lsqJac);
+        continue;
+      }
       if (!initialised_[e]) {
         // Shanno-Phua scaling of the initial (scaled identity) matrix.
         initialised_[e] = true;
@@ -114,36 +113,16 @@ void BlockHessian::update(const Eigen::VectorXd& z, double sigma, const double* 
       }
       const Eigen::VectorXd Bs = B * s;
       const double sBs = s.dot(Bs);
-      if ((mode_ == UpdateMode::Bfgs && !(sBs > 0)) || !std::isfinite(sBs)) {
+      if (!(sBs > 0) || !std::isfinite(sBs)) {
         ++skipped;
         continue;
       }
-      if (mode_ == UpdateMode::Bfgs && sy <= 1e-12 * sBs) {
+      if (sy <= 1e-12 * sBs) {
         // No (or negative) curvature along s, e.g. an element that is linear in its variables:
         // remove the curvature along s instead of keeping a damped 20 % of it.
         B.noalias() -= (Bs * Bs.transpose()) / sBs;
         B = 0.5 * (B + B.transpose()).eval();
         ++damped;
-        continue;
-      }
-      if (mode_ == UpdateMode::Sr1) {
-        // Symmetric rank one: may become indefinite (Ipopt's inertia correction handles that);
-        // skipped when the denominator is small (Nocedal & Wright 6.26, scaled variables).
-        const Eigen::VectorXd d = y - Bs;
-        const double sd = s.dot(d);
-        double ns = 0, nd = 0;
-        for (int a = 0; a < m; ++a) {
-          const double sc = L_.zs[el.vars[a]];
-          ns += (s[a] / sc) * (s[a] / sc);
-          nd += (d[a] * sc) * (d[a] * sc);
-        }
-        if (!(std::abs(sd) >= 1e-8 * std::sqrt(ns * nd)) || !d.allFinite()) {
-          ++skipped;
-          continue;
-        }
-        B.noalias() += (d * d.transpose()) / sd;
-        B = 0.5 * (B + B.transpose()).eval();
-        ++updates;
         continue;
       }
       // Powell damping keeps the block positive definite.
@@ -171,14 +150,77 @@ void BlockHessian::update(const Eigen::VectorXd& z, double sigma, const double* 
   havePoint_ = true;
 }
 
+void BlockHessian::structuredUpdate(size_t e, Eigen::MatrixXd& S, const Eigen::VectorXd& s,
+                                    const Eigen::VectorXd& yS, double sigma,
+                                    const std::vector<Eigen::MatrixXd>& lsqJac) {
+  // Structured BFGS (Dennis, Gay & Welsch 1981; Dennis, Martinez & Tapia 1989): the element's
+  // Hessian is G + S, with G the exact Gauss-Newton part at the new point and S the curvature
+  // it leaves out (here the constraints'), learnt from zero. BFGS is applied to G + S with the
+  // full secant y = G s + yS and the change goes into S, so that G + S satisfies the secant
+  // condition along s; Powell damping where the curvature along s is too small.
+  const Element& el = L_.elements[e];
+  // Steps at the integrator's noise level (the end of a solve) carry no curvature.
+  double sMax = 0;
+  for (int a = 0; a < s.size(); ++a) sMax = std::max(sMax, std::abs(s[a]) / L_.zs[el.vars[a]]);
+  if (sMax < kNoiseStep) {
+    ++skipped;
+    return;
+  }
+  Eigen::VectorXd Gs = Eigen::VectorXd::Zero(s.size());
+  for (int p : el.parts) {
+    const GradPart& gp = L_.parts[p];
+    if (!gp.leastSquares || static_cast<size_t>(p) >= lsqJac.size() || lsqJac[p].size() == 0)
+      continue;
+    const std::vector<int>& loc = partLocal_[p];
+    Eigen::VectorXd sp(loc.size());
+    for (size_t c = 0; c < loc.size(); ++c) sp[c] = s[loc[c]];
+    const Eigen::VectorXd g =
+        sigma * L_.terms[gp.term].weight * (lsqJac[p].transpose() * (lsqJac[p] * sp));
+    for (size_t c = 0; c < loc.size(); ++c) Gs[loc[c]] += g[c];
+  }
+  const Eigen::VectorXd y = Gs + yS;
+  const Eigen::VectorXd Bs = Gs + S * s;
+  const double sy = s.dot(y), sBs = s.dot(Bs);
+  if (!std::isfinite(sy) || !std::isfinite(sBs) || !y.allFinite()) {
+    ++skipped;
+    return;
+  }
+  if (!(sBs > 0)) {
+    // Nothing known along s yet (an element without least squares, S still zero there).
+    if (sy > 0) {
+      S.noalias() += (y * y.transpose()) / sy;
+      ++updates;
+    } else {
+      ++skipped;
+    }
+    return;
+  }
+  Eigen::VectorXd r = y;
+  double sr = sy;
+  if (sy < dampingThreshold_ * sBs) {
+    const double theta = (1 - dampingThreshold_) * sBs / (sBs - sy);
+    r = theta * y + (1 - theta) * Bs;
+    sr = s.dot(r);
+    ++damped;
+  } else {
+    ++updates;
+  }
+  if (!(sr > 0)) return;
+  S.noalias() += (r * r.transpose()) / sr;
+  S.noalias() -= (Bs * Bs.transpose()) / sBs;
+  S = 0.5 * (S + S.transpose()).eval();
+}
+
 void BlockHessian::setInitialBlock(size_t e) {
   // kInitialScale x identity in the scaled variables (iterations on the textbook problems: 1 ->
   // 12/31/25/25, 0.1 -> 10/21/17/15, 0.01 -> 13/22/16/15; see BENCHMARKS.md).
   const Element& el = L_.elements[e];
   const int m = static_cast<int>(el.vars.size());
   B_[e] = Eigen::MatrixXd::Zero(m, m);
-  for (int a = 0; a < m; ++a) B_[e](a, a) = kInitialScale / (L_.zs[el.vars[a]] * L_.zs[el.vars[a]]);
   initialised_[e] = false;
+  // Gauss-Newton alone, or its complement learnt from zero: no curvature of its own yet.
+  if (mode_ == UpdateMode::None || mode_ == UpdateMode::StructuredBfgs) return;
+  for (int a = 0; a < m; ++a) B_[e](a, a) = kInitialScale / (L_.zs[el.vars[a]] * L_.zs[el.vars[a]]);
 }
 
 void BlockHessian::reset() {

@@ -13,7 +13,14 @@ namespace longjump::ocp::detail {
 
 class BlockHessian {
  public:
-  BlockHessian(const Layout& layout, bool gaussNewton);
+  /// How the element blocks learn curvature: damped BFGS (Powell, threshold 0.2) from a scaled
+  /// identity; not at all (constrained Gauss-Newton: only the least-squares blocks, the
+  /// constraint and non-least-squares curvature dropped; Bock 1984, MUSCOD-II's choice for
+  /// least squares); or StructuredBfgs: Gauss-Newton plus a structured BFGS of the rest, learnt
+  /// from zero (structuredUpdate).
+  enum class UpdateMode { Bfgs, None, StructuredBfgs };
+
+  BlockHessian(const Layout& layout, bool gaussNewton, UpdateMode mode = UpdateMode::Bfgs);
 
   int nnz() const { return static_cast<int>(rows_.size()); }
   const std::vector<int>& rows() const { return rows_; }  ///< lower triangle: row >= col
@@ -23,7 +30,8 @@ class BlockHessian {
   /// are the Jacobian values and per-part objective gradients at z; lambda the constraint
   /// multipliers and sigma the objective factor given by Ipopt.
   void update(const Eigen::VectorXd& z, double sigma, const double* lambda,
-              const Eigen::VectorXd& jac, const Eigen::VectorXd& gradParts);
+              const Eigen::VectorXd& jac, const Eigen::VectorXd& gradParts,
+              const std::vector<Eigen::MatrixXd>& lsqJac);
   /// Hessian values in the order of rows()/cols(): sum of the blocks plus sigma * Gauss-Newton.
   void values(double sigma, const std::vector<Eigen::MatrixXd>& lsqJac, double* out) const;
 
@@ -31,14 +39,17 @@ class BlockHessian {
   /// update): the way out of a stagnating approximation (docs/ocp.md, "Block BFGS resets").
   void reset();
 
-  enum class UpdateMode { Bfgs, Sr1 };
+  /// StructuredBfgs mode: whether the structured updates run (off: Gauss-Newton alone). The solver
+  /// switches them on near feasibility, where the multipliers the updates use are meaningful.
+  void setLearning(bool on) { learning_ = on; }
+  bool learning() const { return learning_; }
 
   long updates = 0, skipped = 0, damped = 0, resets = 0;
 
  private:
   const Layout& L_;
   bool gaussNewton_;
-  UpdateMode mode_ = UpdateMode::Bfgs;
+  UpdateMode mode_;
   double dampingThreshold_ = 0.2;            ///< Powell: damp when s'y < threshold s'Bs
   std::vector<Eigen::MatrixXd> B_;           ///< per element
   std::vector<bool> initialised_;            ///< first update scales B0
@@ -46,8 +57,12 @@ class BlockHessian {
   std::vector<std::vector<int>> blockLocal_, partLocal_;  ///< local var index per column
   std::vector<std::vector<int>> gnIndex_;                 ///< per part (least squares)
   std::vector<int> rows_, cols_;
+  bool learning_ = false;
   /// Block e to the scaled identity, to be Shanno-Phua rescaled at its next update.
   void setInitialBlock(size_t e);
+  void structuredUpdate(size_t e, Eigen::MatrixXd& S, const Eigen::VectorXd& s,
+                        const Eigen::VectorXd& yS, double sigma,
+                        const std::vector<Eigen::MatrixXd>& lsqJac);
   bool havePoint_ = false;
   Eigen::VectorXd z_, jac_, grad_;
 };
