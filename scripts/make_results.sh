@@ -28,7 +28,7 @@ done
 if [ -z "$names" ]; then
   for d in experiments/results/*/; do names="$names $(basename "$d")"; done
 fi
-if [ "$check" = 0 ] && [ -n "$(git status --porcelain -- src tests CMakeLists.txt experiments/*.toml references subjects 2>/dev/null)" ]; then
+if [ "$check" = 0 ] && [ -n "$(git status --porcelain -- src CMakeLists.txt scripts experiments/*.toml references subjects data musclemodels 2>/dev/null)" ]; then
   echo "make_results.sh: uncommitted changes in the code or inputs; commit first so that the summaries name a clean code version" >&2
   exit 2
 fi

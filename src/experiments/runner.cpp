@@ -132,11 +132,12 @@ std::string codeVersion(const fs::path& root) {
   const std::string described = commandOutput(git + "describe --always --tags 2>/dev/null");
   if (described.empty()) return std::string("longjump ") + LONGJUMP_VERSION;
   // Dirty means changed code or inputs: results being rewritten (results/,
-  // experiments/results/) do not count, or no committed result could name a clean version.
+  // experiments/results/) do not count, or no committed result could name a clean version;
+  // nor does prose (docs/, *.md), which cannot change a result.
   const std::string changed =
       commandOutput(git +
                     "status --porcelain --untracked-files=no -- . ':(exclude)experiments/results' "
-                    "':(exclude)results' 2>/dev/null");
+                    "':(exclude)results' ':(exclude)docs' ':(exclude)*.md' 2>/dev/null");
   return changed.empty() ? described : described + "-dirty";
 }
 
