@@ -46,7 +46,9 @@ printf 't,hip_r_flexion_tau,hip_l_flexion_tau\n0,60,-60\n0.3,-60,60\n' > "$here/
 
 # blade: amputee, blade touchdown, stance on the RSP (k = 3150 N m/rad) and flight.
 start amputee "$tmp/start.csv" 4.0 -1.0 0.01
-printf 't,knee_r_tau\n0,-80\n1,-80\n' > "$here/blade_torques.csv"
+# The knee torque starts at the touchdown (about 10 ms): applied in the flight it swings the
+# free blade, which then lands spinning and is pulled into the ground (README).
+printf 't,knee_r_tau\n0,0\n0.01,0\n0.03,-80\n1,-80\n' > "$here/blade_torques.csv"
 "$LJ" simulate --subject amputee --variant 2d+ --initial "$tmp/start.csv" \
   --phases flight,touchdown:rsp_tip,contact:rsp_tip,flight --duration 0.2,0,0.25,0.06 \
   --torques "$here/blade_torques.csv" -o "$here/blade.csv"

@@ -366,7 +366,11 @@ SolveResult Solver::solve(const Iterate& guess) {
     *o.progress << "ocp: solving '" << nlp.problem().name << "' (" << nlp.numVariables()
                 << " variables, " << nlp.numConstraints() << " constraints, "
                 << nlp.jacobianRows().size() << " Jacobian nonzeros, "
-                << (o.hessian == HessianApproximation::BlockBfgs ? "block BFGS" : "limited-memory")
+                << (o.hessian == HessianApproximation::LimitedMemory ? "limited-memory"
+                    : o.blockUpdate == BlockUpdate::None             ? "Gauss-Newton"
+                    : o.blockUpdate == BlockUpdate::GaussNewtonBfgs
+                        ? "Gauss-Newton + structured BFGS"
+                        : "block BFGS")
                 << " Hessian, " << o.evaluation.threads << " thread(s))\n";
   const NlpResult out = solveWithIpopt(ocpNlp, io);
 

@@ -101,6 +101,24 @@ TEST(NamedExperiments, PushOffRecoversTheSimulatedTorquesAndGrf) {
   }
 }
 
+// The RSP stiffness as an OCP parameter (exact fp): from the coordinates of a simulated blade
+// stance (references/simulated/blade.csv, made with the subject's k = 3150 N m/rad) and a
+// guess of 2500, the reconstruction finds k and the stance's GRF.
+TEST(NamedExperiments, BladeRecoversTheRspStiffness) {
+  const experiments::RunResult r = runAfresh("blade");
+  ASSERT_TRUE(r.published) << r.solve.statusText;
+  const nlohmann::json& s = r.summary;
+  EXPECT_NEAR(s["rsp_k_Nm_per_rad"].get<double>(), 3150.0, 0.02 * 3150.0);
+  const auto& c = s["contacts"][0];
+  ASSERT_TRUE(c["measured"].is_object()) << c.dump(2);
+  EXPECT_GT(c["measured"]["r_vertical"].get<double>(), 0.98) << c.dump(2);
+  EXPECT_NEAR(c["peak_grf_N"].get<double>(), c["measured"]["peak_grf_N"].get<double>(),
+              0.05 * c["measured"]["peak_grf_N"].get<double>());
+  // The blade's compression (stump end to tip) at the peak load: a plausibility figure.
+  EXPECT_GT(c["blade_compression_m"].get<double>(), 0.005);
+  EXPECT_LT(c["blade_compression_m"].get<double>(), 0.1);
+}
+
 TEST(NamedExperiments, CommittedSolutionsAreDynamicallyConsistent) {
   const fs::path dir = root() / "experiments" / "results";
   ASSERT_TRUE(fs::is_directory(dir));
@@ -117,11 +135,17 @@ TEST(NamedExperiments, CommittedSolutionsAreDynamicallyConsistent) {
     const Eigen::MatrixXd v = t.columns({"com_vx", "com_vz"}), f = t.columns({"grf_x", "grf_z"});
     double worstFlight = 0, worstContact = 0, minFz = 1e9;
     for (int k = 1; k + 1 < t.rows(); ++k) {
-      // Central differences of the CoM velocity inside one phase, away from its ends.
+      // Three-point differences of the CoM velocity inside one phase, away from its ends. The
+      // 1 ms grid also holds the node times, so the spacing is uneven: the weights below are
+      // second-order on any spacing (a plain central difference there is first-order, an
+      // error of (h2 - h1)/2 times the jerk, up to 1 m/s^2 after a sprint touchdown).
       if (phase[k - 1] != phase[k] || phase[k + 1] != phase[k]) continue;
-      const double h = time[k + 1] - time[k - 1];
-      if (h <= 0) continue;
-      const Eigen::Vector2d a = (v.row(k + 1) - v.row(k - 1)).transpose() / h;
+      const double h1 = time[k] - time[k - 1], h2 = time[k + 1] - time[k];
+      if (!(h1 > 1e-6) || !(h2 > 1e-6)) continue;
+      const Eigen::Vector2d a =
+          (h1 * h1 * v.row(k + 1) - h2 * h2 * v.row(k - 1) + (h2 * h2 - h1 * h1) * v.row(k))
+              .transpose() /
+          (h1 * h2 * (h1 + h2));
       const Eigen::Vector2d expected = f.row(k).transpose() / mass - Eigen::Vector2d(0, g);
       const double err = (a - expected).norm();
       const bool contact = f.row(k).norm() > 0;

@@ -125,23 +125,7 @@ void BlockHessian::update(const Eigen::VectorXd& z, double sigma, const double* 
         ++damped;
         continue;
       }
-      // Powell damping keeps the block positive definite.
-      Eigen::VectorXd r = y;
-      double sr = sy;
-      if (sy < dampingThreshold_ * sBs) {
-        const double theta = (1 - dampingThreshold_) * sBs / (sBs - sy);
-        r = theta * y + (1 - theta) * Bs;
-        sr = s.dot(r);
-        ++damped;
-      }
-      if (!(sr > 0) || !r.allFinite()) {
-        ++skipped;
-        continue;
-      }
-      B.noalias() += (r * r.transpose()) / sr;
-      B.noalias() -= (Bs * Bs.transpose()) / sBs;
-      B = 0.5 * (B + B.transpose()).eval();
-      ++updates;
+      dampedUpdate(B, s, y, Bs, sy, sBs);
     }
   }
   z_ = z;
@@ -195,20 +179,31 @@ void BlockHessian::structuredUpdate(size_t e, Eigen::MatrixXd& S, const Eigen::V
     }
     return;
   }
+  dampedUpdate(S, s, y, Bs, sy, sBs);
+}
+
+void BlockHessian::dampedUpdate(Eigen::MatrixXd& M, const Eigen::VectorXd& s,
+                                const Eigen::VectorXd& y, const Eigen::VectorXd& Bs, double sy,
+                                double sBs) {
+  // BFGS with Powell damping (Nocedal & Wright, Procedure 18.2): where s'y < threshold s'Bs,
+  // y is blended with Bs so that the updated matrix stays positive definite along s. The
+  // rank-two change goes into M (the whole block B, or the learnt part S of G + S).
   Eigen::VectorXd r = y;
   double sr = sy;
-  if (sy < dampingThreshold_ * sBs) {
+  const bool damp = sy < dampingThreshold_ * sBs;
+  if (damp) {
     const double theta = (1 - dampingThreshold_) * sBs / (sBs - sy);
     r = theta * y + (1 - theta) * Bs;
     sr = s.dot(r);
-    ++damped;
-  } else {
-    ++updates;
   }
-  if (!(sr > 0)) return;
-  S.noalias() += (r * r.transpose()) / sr;
-  S.noalias() -= (Bs * Bs.transpose()) / sBs;
-  S = 0.5 * (S + S.transpose()).eval();
+  if (!(sr > 0) || !r.allFinite()) {
+    ++skipped;
+    return;
+  }
+  M.noalias() += (r * r.transpose()) / sr;
+  M.noalias() -= (Bs * Bs.transpose()) / sBs;
+  M = 0.5 * (M + M.transpose()).eval();
+  ++(damp ? damped : updates);
 }
 
 void BlockHessian::setInitialBlock(size_t e) {

@@ -60,6 +60,8 @@ class BlockHessian {
   bool learning_ = false;
   /// Block e to the scaled identity, to be Shanno-Phua rescaled at its next update.
   void setInitialBlock(size_t e);
+  void dampedUpdate(Eigen::MatrixXd& M, const Eigen::VectorXd& s, const Eigen::VectorXd& y,
+                    const Eigen::VectorXd& Bs, double sy, double sBs);
   void structuredUpdate(size_t e, Eigen::MatrixXd& S, const Eigen::VectorXd& s,
                         const Eigen::VectorXd& yS, double sigma,
                         const std::vector<Eigen::MatrixXd>& lsqJac);
