@@ -33,9 +33,14 @@ if [ "$check" = 0 ] && [ -n "$(git status --porcelain -- src CMakeLists.txt scri
   exit 2
 fi
 status=0
+scratch=""
+if [ "$check" = 1 ]; then
+  scratch=$(mktemp -d)
+  trap 'rm -rf "$scratch"' EXIT
+fi
 for n in $names; do
   if [ "$check" = 1 ]; then
-    out=$(mktemp -d)/"$n"
+    out=$scratch/$n
   else
     out=experiments/results/$n
   fi
