@@ -14,7 +14,8 @@ long long key(int r, int c) { return (static_cast<long long>(r) << 32) | static_
 }  // namespace
 
 BlockHessian::BlockHessian(const Layout& L, bool gaussNewton, UpdateMode mode)
-    : L_(L), gaussNewton_(gaussNewton), mode_(mode) {
+    // Gauss-Newton alone and its structured complement are built on the Gauss-Newton blocks.
+    : L_(L), gaussNewton_(gaussNewton || mode != UpdateMode::Bfgs), mode_(mode) {
   std::unordered_map<long long, int> map;
   auto idx = [&](int r, int c) {
     if (r < c) std::swap(r, c);
