@@ -51,8 +51,7 @@ class OcpNlp final : public Nlp {
          const Iterate& guess)
       : opt_(options), nlp_(nlp), L_(nlp.layout()), z0_(z0), guess_(guess) {
     if (opt_.hessian == HessianApproximation::BlockBfgs)
-      hess_ = std::make_unique<detail::BlockHessian>(L_, opt_.gaussNewton,
-                                                     initialBlockMode(opt_.blockUpdate));
+      hess_ = std::make_unique<detail::BlockHessian>(L_, opt_.gaussNewton, opt_.blockUpdate);
   }
 
   int numVariables() const override { return L_.n; }
@@ -224,18 +223,6 @@ class OcpNlp final : public Nlp {
                      << " reset: " << kWindow << (structured ? " iterations" : " short full steps")
                      << " without halving the dual infeasibility " << info.dualInfeasibility
                      << "\n";
-  }
-
-  static detail::BlockHessian::UpdateMode initialBlockMode(BlockUpdate u) {
-    switch (u) {
-      case BlockUpdate::None:
-        return detail::BlockHessian::UpdateMode::None;
-      case BlockUpdate::GaussNewtonBfgs:
-        return detail::BlockHessian::UpdateMode::StructuredBfgs;
-      case BlockUpdate::Bfgs:
-        break;
-    }
-    return detail::BlockHessian::UpdateMode::Bfgs;
   }
 
  public:

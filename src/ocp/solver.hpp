@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "ocp/block_update.hpp"
 #include "ocp/iterate.hpp"
 #include "ocp/nlp.hpp"
 #include "ocp/problem.hpp"
@@ -31,19 +32,6 @@ enum class HessianApproximation {
   /// Partitioned (per-interval block) damped BFGS updates of the Lagrangian, MUSCOD-II style,
   /// plus Gauss-Newton blocks for least-squares terms; passed to Ipopt through eval_h.
   BlockBfgs,
-};
-
-/// The update rule of the BlockBfgs blocks (docs/ocp.md, "Constrained Gauss-Newton").
-enum class BlockUpdate {
-  Bfgs,  ///< Powell-damped BFGS; reset to the scaled identity on stagnation
-  /// No updates: the Gauss-Newton blocks of the least-squares terms alone, the curvature of
-  /// the constraints dropped (constrained Gauss-Newton, Bock 1984; MUSCOD-II's choice for
-  /// least-squares objectives). For tracking problems only: other terms get no curvature.
-  None,
-  /// Gauss-Newton plus undamped block BFGS of the remaining curvature, started from zero and
-  /// kept positive semidefinite: Gauss-Newton's steps where it suffices, the curvature it
-  /// misses learnt along the steps actually taken.
-  GaussNewtonBfgs,
 };
 
 struct SolverOptions {

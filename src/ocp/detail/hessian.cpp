@@ -13,9 +13,9 @@ constexpr double kNoiseStep = 1e-9;
 long long key(int r, int c) { return (static_cast<long long>(r) << 32) | static_cast<unsigned>(c); }
 }  // namespace
 
-BlockHessian::BlockHessian(const Layout& L, bool gaussNewton, UpdateMode mode)
+BlockHessian::BlockHessian(const Layout& L, bool gaussNewton, BlockUpdate mode)
     // Gauss-Newton alone and its structured complement are built on the Gauss-Newton blocks.
-    : L_(L), gaussNewton_(gaussNewton || mode != UpdateMode::Bfgs), mode_(mode) {
+    : L_(L), gaussNewton_(gaussNewton || mode != BlockUpdate::Bfgs), mode_(mode) {
   std::unordered_map<long long, int> map;
   auto idx = [&](int r, int c) {
     if (r < c) std::swap(r, c);
@@ -62,7 +62,11 @@ void BlockHessian::update(const Eigen::VectorXd& z, double sigma, const double* 
                           const Eigen::VectorXd& jac, const Eigen::VectorXd& gradParts,
                           const std::vector<Eigen::MatrixXd>& lsqJac) {
   if (havePoint_ && z == z_) return;
-  if (havePoint_ && mode_ != UpdateMode::None) {
+  // Gauss-Newton alone learns nothing, nor does its structured complement before the solver
+  // switches the learning on.
+  const bool learns =
+      mode_ == BlockUpdate::Bfgs || (mode_ == BlockUpdate::GaussNewtonBfgs && learning_);
+  if (havePoint_ && learns) {
     for (size_t e = 0; e < L_.elements.size(); ++e) {
       const Element& el = L_.elements[e];
       const int m = static_cast<int>(el.vars.size());
@@ -94,8 +98,8 @@ void BlockHessian::update(const Eigen::VectorXd& z, double sigma, const double* 
       }
       Eigen::MatrixXd& B = B_[e];
       const double sy = s.dot(y);
-      if (mode_ == UpdateMode::StructuredBfgs) {
-        if (learning_) structuredUpdate(e, B, s, y, sigma, lsqJac);
+      if (mode_ == BlockUpdate::GaussNewtonBfgs) {
+        structuredUpdate(e, B, s, y, sigma, lsqJac);
         continue;
       }
       if (!initialised_[e]) {
@@ -215,7 +219,7 @@ void BlockHessian::setInitialBlock(size_t e) {
   B_[e] = Eigen::MatrixXd::Zero(m, m);
   initialised_[e] = false;
   // Gauss-Newton alone, or its complement learnt from zero: no curvature of its own yet.
-  if (mode_ == UpdateMode::None || mode_ == UpdateMode::StructuredBfgs) return;
+  if (mode_ == BlockUpdate::None || mode_ == BlockUpdate::GaussNewtonBfgs) return;
   for (int a = 0; a < m; ++a) B_[e](a, a) = kInitialScale / (L_.zs[el.vars[a]] * L_.zs[el.vars[a]]);
 }
 

@@ -3,32 +3,29 @@
 // element (an interval with its path constraints and objective parts, a transition, a point
 // constraint, a Mayer term), updated with the element's own gradient differences at the same
 // multipliers (partitioned quasi-Newton, as MUSCOD-II's block updates), plus Gauss-Newton
-// blocks w J^T J for least-squares terms.
+// blocks w J^T J for least-squares terms. BlockUpdate::None keeps only the Gauss-Newton blocks;
+// BlockUpdate::GaussNewtonBfgs learns the rest into the element blocks from zero.
 #include <Eigen/Core>
 #include <vector>
 
+#include "ocp/block_update.hpp"
 #include "ocp/detail/layout.hpp"
 
 namespace longjump::ocp::detail {
 
 class BlockHessian {
  public:
-  /// How the element blocks learn curvature: damped BFGS (Powell, threshold 0.2) from a scaled
-  /// identity; not at all (constrained Gauss-Newton: only the least-squares blocks, the
-  /// constraint and non-least-squares curvature dropped; Bock 1984, MUSCOD-II's choice for
-  /// least squares); or StructuredBfgs: Gauss-Newton plus a structured BFGS of the rest, learnt
-  /// from zero (structuredUpdate).
-  enum class UpdateMode { Bfgs, None, StructuredBfgs };
-
-  BlockHessian(const Layout& layout, bool gaussNewton, UpdateMode mode = UpdateMode::Bfgs);
+  /// mode: what the blocks learn besides Gauss-Newton (ocp/block_update.hpp).
+  BlockHessian(const Layout& layout, bool gaussNewton, BlockUpdate mode = BlockUpdate::Bfgs);
 
   int nnz() const { return static_cast<int>(rows_.size()); }
   const std::vector<int>& rows() const { return rows_; }  ///< lower triangle: row >= col
   const std::vector<int>& cols() const { return cols_; }
 
   /// Updates the blocks for the move to z (no-op if z is the last point). jac and gradParts
-  /// are the Jacobian values and per-part objective gradients at z; lambda the constraint
-  /// multipliers and sigma the objective factor given by Ipopt.
+  /// are the Jacobian values and per-part objective gradients at z, lsqJac the least-squares
+  /// residual Jacobians at z; lambda the constraint multipliers and sigma the objective
+  /// factor given by Ipopt.
   void update(const Eigen::VectorXd& z, double sigma, const double* lambda,
               const Eigen::VectorXd& jac, const Eigen::VectorXd& gradParts,
               const std::vector<Eigen::MatrixXd>& lsqJac);
@@ -39,7 +36,7 @@ class BlockHessian {
   /// update): the way out of a stagnating approximation (docs/ocp.md, "Block BFGS resets").
   void reset();
 
-  /// StructuredBfgs mode: whether the structured updates run (off: Gauss-Newton alone). The solver
+  /// GaussNewtonBfgs mode: whether the structured updates run (off: Gauss-Newton alone). The solver
   /// switches them on near feasibility, where the multipliers the updates use are meaningful.
   void setLearning(bool on) { learning_ = on; }
   bool learning() const { return learning_; }
@@ -49,7 +46,7 @@ class BlockHessian {
  private:
   const Layout& L_;
   bool gaussNewton_;
-  UpdateMode mode_;
+  BlockUpdate mode_;
   double dampingThreshold_ = 0.2;            ///< Powell: damp when s'y < threshold s'Bs
   std::vector<Eigen::MatrixXd> B_;           ///< per element
   std::vector<bool> initialised_;            ///< first update scales B0
