@@ -10,12 +10,12 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <string>
 
 #include "common/paths.hpp"
 #include "support/cli.hpp"
 
+using longjump::test::fileContents;
 using longjump::test::runCli;
 namespace fs = std::filesystem;
 
@@ -27,11 +27,6 @@ fs::path scratch(const std::string& name) {
       fs::temp_directory_path() / ("longjump_bad_input_" + std::to_string(getpid()));
   fs::create_directories(dir);
   return dir / name;
-}
-
-std::string contents(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
 }
 
 /// An earlier run's output that a failing run must leave as it was.
@@ -59,11 +54,11 @@ fs::path strongKneeMotion() {
 void expectRefusedKeepingOutput(const std::string& args, const std::string& message) {
   static int run = 0;
   const fs::path out = earlierOutput("earlier_" + std::to_string(++run) + ".csv");
-  const std::string before = contents(out);
+  const std::string before = fileContents(out);
   const auto r = runCli(args + " -o " + out.string());
   EXPECT_EQ(r.status, 2) << args << "\n" << r.error;
   EXPECT_NE(r.error.find(message), std::string::npos) << r.error;
-  EXPECT_EQ(contents(out), before) << args;
+  EXPECT_EQ(fileContents(out), before) << args;
 }
 
 template <class F>
@@ -168,12 +163,12 @@ TEST(CliBadInput, FitMusclesWithAHeaderOnlyMotionKeepsTheFittedFile) {
   const fs::path motion = scratch("header_only_motion.csv");
   std::ofstream(motion) << "time,knee_r,knee_r_qdot,knee_r_tau\n";
   const fs::path out = earlierOutput("fitted.toml");
-  const std::string before = contents(out);
+  const std::string before = fileContents(out);
   const auto r = runCli("fit-muscles nonamputee --no-plot --motion " + motion.string() + " --out " +
                         out.string() + " --report " + scratch("report0").string());
   EXPECT_EQ(r.status, 2) << r.error;
   EXPECT_NE(r.error.find("no data rows"), std::string::npos) << r.error;
-  EXPECT_EQ(contents(out), before);
+  EXPECT_EQ(fileContents(out), before);
   EXPECT_FALSE(fs::exists(scratch("report0")));
 }
 
@@ -213,10 +208,10 @@ TEST(CliBadInput, AFailedMuscleFitExitsNonZeroAndWritesNothing) {
   EXPECT_FALSE(fs::exists(report));
   // An earlier fitted file survives a failed fit byte for byte.
   const fs::path earlier = earlierOutput("failed_fit_earlier.toml");
-  const std::string before = contents(earlier);
+  const std::string before = fileContents(earlier);
   runCli("fit-muscles nonamputee --no-plot --max-iter 0 --motion " + strongKneeMotion().string() +
          " --out " + earlier.string() + " --report " + report.string());
-  EXPECT_EQ(contents(earlier), before);
+  EXPECT_EQ(fileContents(earlier), before);
 }
 
 TEST(CliBadInput, DerivativeCheckWithAZeroStepIsRefused) {

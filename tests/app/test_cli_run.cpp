@@ -5,10 +5,10 @@
 
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 
 #include "support/cli.hpp"
 
+using longjump::test::fileContents;
 using longjump::test::runCli;
 namespace fs = std::filesystem;
 
@@ -47,9 +47,7 @@ TEST(CliRun, AnUnconvergedRunKeepsTheEarlierResults) {
           dir.string(),
       true);
   EXPECT_EQ(r.status, 3) << r.output;
-  std::ifstream in(dir / "summary.json");
-  const std::string earlier((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_EQ(earlier, "earlier");
+  EXPECT_EQ(fileContents(dir / "summary.json"), "earlier");
   // Its own results, complete, in the staging folder, with the checkpoint to resume from.
   const fs::path staging = dir.parent_path() / ".sprint-contact.partial";
   for (const char* f : {"summary.json", "trajectory.csv", "nodes.csv", "iterate.json",

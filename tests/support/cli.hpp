@@ -7,11 +7,18 @@
 #include <array>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
 
 namespace longjump::test {
+
+/// The bytes of `file` ("" when it cannot be read): what a run left in a file.
+inline std::string fileContents(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
 
 struct CliResult {
   int status = -1;     ///< exit code; -1 when the process did not exit (a signal: a crash)
@@ -40,8 +47,7 @@ inline CliResult runCli(const std::string& args, bool mergeStderr = false,
     r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
   if (!mergeStderr) {
-    std::ifstream in(errName, std::ios::binary);
-    r.error.assign(std::istreambuf_iterator<char>(in), {});
+    r.error = fileContents(errName);
     std::remove(errName);
   }
   return r;
