@@ -9,17 +9,12 @@
 #include "common/atomic_file.hpp"
 #include "common/error.hpp"
 #include "common/paths.hpp"
+#include "common/shell.hpp"
 #include "io/table.hpp"
 
 namespace longjump::app {
 
 namespace fs = std::filesystem;
-
-std::string shellQuote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
 
 std::string runPlot(const fs::path& root, const std::string& script,
                     const std::vector<std::string>& args, bool* drawn, bool quiet) {

@@ -16,9 +16,6 @@
 
 namespace longjump::app {
 
-/// Single-quotes a word for /bin/sh.
-std::string shellQuote(const std::string& s);
-
 /// Runs scripts/<script> with Debian's /usr/bin/python3 (numpy and matplotlib from apt) when
 /// both exist, its output on stderr (discarded when `quiet`); the script comes from the
 /// source tree the binary was built from, else from `root`. Returns "" and sets *drawn on

@@ -1,6 +1,5 @@
 #include "experiments/runner.hpp"
 
-#include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -10,6 +9,7 @@
 #include "common/atomic_file.hpp"
 #include "common/error.hpp"
 #include "common/paths.hpp"
+#include "common/shell.hpp"
 #include "common/strings.hpp"
 #include "experiments/long_jump_ocp.hpp"
 #include "experiments/reference_motion.hpp"
@@ -96,20 +96,6 @@ void publish(const fs::path& staging, const fs::path& target) {
   fs::remove_all(old, ec);
 }
 
-/// The output of a shell command (trailing newlines removed) and its exit status.
-std::string commandOutput(const std::string& cmd, int* status = nullptr) {
-  std::string out;
-  int st = -1;
-  if (FILE* pipe = popen(cmd.c_str(), "r")) {
-    char buf[512];
-    while (fgets(buf, sizeof buf, pipe)) out += buf;
-    st = pclose(pipe);
-  }
-  if (status) *status = st;
-  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
-  return out;
-}
-
 void runFigures(const fs::path& root, const fs::path& dir, std::ostream* log) {
   const fs::path script = root / "scripts" / "plot_experiment.py";
   if (!fs::exists(script) || !fs::exists("/usr/bin/python3")) {
@@ -118,7 +104,8 @@ void runFigures(const fs::path& root, const fs::path& dir, std::ostream* log) {
   }
   int status = -1;
   const std::string output = commandOutput(
-      "/usr/bin/python3 '" + script.string() + "' '" + dir.string() + "' 2>&1", &status);
+      "/usr/bin/python3 " + shellQuote(script.string()) + " " + shellQuote(dir.string()) + " 2>&1",
+      &status);
   if (log) {
     if (status != 0) *log << "warning: the figures were not made (" << script.string() << "):\n";
     *log << output << "\n";
@@ -128,7 +115,7 @@ void runFigures(const fs::path& root, const fs::path& dir, std::ostream* log) {
 }  // namespace
 
 std::string codeVersion(const fs::path& root) {
-  const std::string git = "git -C '" + root.string() + "' ";
+  const std::string git = "git -C " + shellQuote(root.string()) + " ";
   const std::string described = commandOutput(git + "describe --always --tags 2>/dev/null");
   if (described.empty()) return std::string("longjump ") + LONGJUMP_VERSION;
   // Dirty means changed code or inputs: results being rewritten (results/,
