@@ -437,6 +437,14 @@ LongJumpOcp composeLongJumpOcp(const ExperimentSpec& spec, const Model& model,
   return out;
 }
 
+PassiveSpringDamper LongJumpOcp::rspSpring(const Model& model,
+                                           const Eigen::VectorXd& parameters) const {
+  const PassiveSpringDamper& spring = *model.passiveAnkle();
+  if (springParameterOffset < 0) return spring;
+  return LongJumpPhaseDynamics::withSpringParameters(spring,
+                                                     parameters.segment(springParameterOffset, 3));
+}
+
 ocp::Iterate guessFromReference(const LongJumpOcp& ocp, const ReferenceMotion& ref) {
   const ocp::Problem& P = ocp.problem;
   const Model& model = ocp.phases.front().dynamics->model();
@@ -447,13 +455,8 @@ ocp::Iterate guessFromReference(const LongJumpOcp& ocp, const ReferenceMotion& r
   // GRF acts at the contact point where it was measured, else none (the stance leg's torques
   // are then only a start).
   MultibodyDynamics dyn(model);
-  if (model.passiveAnkle() && ocp.springParameterOffset >= 0) {
-    PassiveSpringDamper s = *model.passiveAnkle();
-    s.stiffness_Nm_per_rad = ocp.parameterGuess[ocp.springParameterOffset];
-    s.damping_Nms_per_rad = ocp.parameterGuess[ocp.springParameterOffset + 1];
-    s.restAngle_rad = ocp.parameterGuess[ocp.springParameterOffset + 2];
-    dyn.setPassiveAnkle(s);
-  }
+  if (model.passiveAnkle() && ocp.springParameterOffset >= 0)
+    dyn.setPassiveAnkle(ocp.rspSpring(model, ocp.parameterGuess));
   Eigen::VectorXd generalized(model.nq());
   auto inverseDynamicsAt = [&](const ComposedPhase& c, double t) -> Eigen::VectorXd {
     std::vector<ExternalLoad> loads;

@@ -46,6 +46,10 @@ struct LongJumpOcp {
   int springParameterOffset = -1;
   /// The parameters' initial values (the experiment's values, else the subject's).
   Eigen::VectorXd parameterGuess;
+
+  /// The model's RSP spring (it must have one) with the OCP's spring parameters taken from
+  /// `parameters` (a guess's or a solution's) where they are estimated.
+  PassiveSpringDamper rspSpring(const Model& model, const Eigen::VectorXd& parameters) const;
 };
 
 /// Composes the OCP. Throws InputError(spec.source, key, ...) where the experiment and the

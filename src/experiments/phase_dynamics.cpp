@@ -49,13 +49,17 @@ std::vector<std::string> LongJumpPhaseDynamics::parameterNames() const {
   return springParameters_ ? springParameterNames() : std::vector<std::string>{};
 }
 
+PassiveSpringDamper LongJumpPhaseDynamics::withSpringParameters(PassiveSpringDamper spring,
+                                                                ocp::VectorIn p) {
+  spring.stiffness_Nm_per_rad = p[0];
+  spring.damping_Nms_per_rad = p[1];
+  spring.restAngle_rad = p[2];
+  return spring;
+}
+
 void LongJumpPhaseDynamics::applyParameters(MultibodyDynamics& dyn, ocp::VectorIn p) const {
   if (!springParameters_) return;
-  PassiveSpringDamper s = *model_.passiveAnkle();
-  s.stiffness_Nm_per_rad = p[0];
-  s.damping_Nms_per_rad = p[1];
-  s.restAngle_rad = p[2];
-  dyn.setPassiveAnkle(s);
+  dyn.setPassiveAnkle(withSpringParameters(*model_.passiveAnkle(), p));
 }
 
 void LongJumpPhaseDynamics::calcParameterJacobian(MultibodyDynamics& dyn, ocp::VectorIn x,

@@ -29,6 +29,8 @@ class LongJumpPhaseDynamics final : public ocp::PhaseDynamics {
 
   /// The names of the spring parameters, in order: k (N m/rad), d (N m s/rad), theta0 (rad).
   static std::vector<std::string> springParameterNames();
+  /// `spring` with (k, d, theta0) = p[0], p[1], p[2], in springParameterNames()' order.
+  static PassiveSpringDamper withSpringParameters(PassiveSpringDamper spring, ocp::VectorIn p);
 
   const Model& model() const { return model_; }
   const std::optional<ContactPoint>& contact() const { return contact_; }

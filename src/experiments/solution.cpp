@@ -189,13 +189,8 @@ Table trajectoryTable(const LongJumpOcp& ocp, const ocp::Iterate& sol,
     for (int k = 0; k < n; ++k) c[k] = ref.spline.value(samples[k].t)[i];
     t.addColumn("ref_" + model.dofs()[i].name, c);
   }
-  if (const auto& rsp = model.passiveAnkle()) {
-    PassiveSpringDamper s = *rsp;
-    if (ocp.springParameterOffset >= 0) {
-      s.stiffness_Nm_per_rad = sol.parameters[ocp.springParameterOffset];
-      s.damping_Nms_per_rad = sol.parameters[ocp.springParameterOffset + 1];
-      s.restAngle_rad = sol.parameters[ocp.springParameterOffset + 2];
-    }
+  if (model.passiveAnkle()) {
+    const PassiveSpringDamper s = ocp.rspSpring(model, sol.parameters);
     Eigen::VectorXd c(n);
     for (int k = 0; k < n; ++k)
       c[k] = s.torque(L.q(samples[k].x)[s.dof], L.qdot(samples[k].x)[s.dof]);
