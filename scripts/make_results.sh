@@ -8,7 +8,8 @@
 #
 # Without names: every experiment that has a committed result. --check solves into a
 # temporary folder instead and compares status, objective and RMSE with the committed
-# summary (exit 1 on a difference), leaving the committed files untouched.
+# summary (exit 1 on a difference), leaving the committed files untouched. Exit 1 also when a
+# solve does not converge; 2 on bad input (an unknown name or option: longjump's message).
 set -eu
 cd "$(dirname "$0")/.."
 check=0
@@ -17,7 +18,9 @@ names=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --check) check=1 ;;
-    --threads) threads="$2"; shift ;;
+    --threads)
+      [ $# -ge 2 ] || { echo "make_results.sh: --threads needs a number" >&2; exit 2; }
+      threads="$2"; shift ;;
     -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
     -*) echo "make_results.sh: unknown option $1" >&2; exit 2 ;;
     *) names="$names $1" ;;
@@ -39,13 +42,25 @@ if [ "$check" = 1 ]; then
   trap 'rm -rf "$scratch"' EXIT
 fi
 for n in $names; do
+  if [ "$check" = 1 ] && [ ! -f "experiments/results/$n/summary.json" ]; then
+    echo "make_results.sh: --check $n: no committed result (experiments/results/$n/summary.json) to compare with" >&2
+    exit 2
+  fi
   if [ "$check" = 1 ]; then
     out=$scratch/$n
   else
     out=experiments/results/$n
   fi
   echo "== $n -> $out"
-  build/longjump run "$n" --threads "$threads" -o "$out" --quiet || { echo "make_results.sh: $n did not converge" >&2; status=1; continue; }
+  rc=0
+  build/longjump run "$n" --threads "$threads" -o "$out" --quiet || rc=$?
+  if [ "$rc" = 3 ]; then
+    echo "make_results.sh: $n did not converge (its earlier result is left as it was)" >&2
+    status=1; continue
+  elif [ "$rc" != 0 ]; then
+    echo "make_results.sh: longjump run $n stopped with exit $rc (see its message above)" >&2
+    exit 2
+  fi
   if [ "$check" = 1 ]; then
     /usr/bin/python3 - "$out/summary.json" "experiments/results/$n/summary.json" <<'EOF' || status=1
 import json, sys
