@@ -1,8 +1,10 @@
 // `longjump run NAME [--threads N] [--set key=value ...] [--resume] [-o DIR]`: a named
 // experiment end to end (experiments/runner.hpp); `longjump list`: the experiments there are.
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -52,9 +54,28 @@ void printSummary(const experiments::RunResult& r) {
         100 * num(t, "integration_s") / num(t, "total_s"),
         100 * num(t, "ipopt_s") / num(t, "total_s"), 100 * num(t, "functions_share"));
   }
-  std::printf("  RMSE          %.2f cm, %.4f rad (%.2f deg) against the reference\n",
-              100 * num(s, "rmse_translation_m"), num(s, "rmse_rotation_rad"),
-              num(s, "rmse_rotation_rad") * 180 / M_PI);
+  if (s["stand_in"].is_string())
+    std::printf("  reference     %s\n", s["stand_in"].get<std::string>().c_str());
+  if (s.contains("synthesis") && s["synthesis"].is_object()) {
+    // A synthesis tracks nothing: its distance and the muscles' limits instead of an RMSE.
+    const auto& y = s["synthesis"];
+    std::printf("  jump distance %.3f m (p_d, behind %s; parabolic %.3f m); reconstructed %.3f m\n",
+                num(y, "jump_distance_pd_m"), y.value("landing_mark_point", "?").c_str(),
+                num(s, "jump_distance_parabolic_m"),
+                y.contains("reconstruction") ? num(y["reconstruction"], "jump_distance_m") : NAN);
+    if (y["max_muscle_limit_violation_Nm"].is_number())
+      std::printf(
+          "  muscle limits exceeded by at most %.2g N m at the nodes, %.3g N m between them (%s)\n",
+          num(y, "max_muscle_limit_violation_Nm"),
+          num(y, "max_muscle_limit_violation_between_nodes_Nm"), y.value("muscles", "?").c_str());
+  } else {
+    std::printf("  RMSE          %.2f cm, %.4f rad (%.2f deg) against the reference\n",
+                100 * num(s, "rmse_translation_m"), num(s, "rmse_rotation_rad"),
+                num(s, "rmse_rotation_rad") * 180 / M_PI);
+    if (s["jump_distance_m"].is_number())
+      std::printf("  jump distance %.3f m (heel at the landing; parabolic %.3f m)\n",
+                  num(s, "jump_distance_m"), num(s, "jump_distance_parabolic_m"));
+  }
   for (const auto& c : s["contacts"]) {
     std::printf("  contact %-8s %-8s %5.1f ms, peak %6.0f N, vertical impulse %6.1f N s",
                 c["phase"].get<std::string>().c_str(), c["point"].get<std::string>().c_str(),
@@ -79,6 +100,12 @@ void printSummary(const experiments::RunResult& r) {
                 s.value("rsp_k_estimated", false) ? "estimated" : "fixed");
   std::printf("  results       %s%s\n", r.resultsDir.string().c_str(),
               r.published ? "" : " (not published: the solve did not converge)");
+  std::string figures;
+  for (const char* f :
+       {"stick.png", "com.png", "grf.png", "stance_joints.png", "reconstruction.png"})
+    if (fs::exists(r.resultsDir / f)) figures += std::string(figures.empty() ? "" : ", ") + f;
+  if (!figures.empty())
+    std::printf("  figures       %s (in the results folder)\n", figures.c_str());
 }
 
 void runRun(const RunArgs& a, const GlobalOptions& g) {

@@ -151,6 +151,25 @@ const toml::node& TomlTable::require(const std::string& key) const {
   return *n;
 }
 
+std::string TomlTable::typeOf(const std::string& key) const {
+  switch (require(key).type()) {
+    case toml::node_type::string:
+      return "string";
+    case toml::node_type::integer:
+      return "integer";
+    case toml::node_type::floating_point:
+      return "float";
+    case toml::node_type::boolean:
+      return "boolean";
+    case toml::node_type::array:
+      return "array";
+    case toml::node_type::table:
+      return "table";
+    default:
+      return "other";
+  }
+}
+
 double TomlTable::number(const std::string& key) const {
   const toml::node& n = require(key);
   auto v = asNumber(n);

@@ -38,6 +38,9 @@ class TomlTable {
   std::string keyPath(const std::string& key) const;
   bool has(const std::string& key) const;
   std::vector<std::string> keys() const;
+  /// The TOML type of a present key: "string", "integer", "float", "boolean", "array",
+  /// "table" or "other" (marks the key as read).
+  std::string typeOf(const std::string& key) const;
 
   /// Required; integer or float, finite and at most kMaxInputMagnitude (1e9) in magnitude:
   /// every number of the project's TOML files is a physical value or a count.

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <functional>
+#include <limits>
 #include <sstream>
 #include <system_error>
 
@@ -412,6 +413,11 @@ SynthesisSpec readSynthesis(const TomlTable& t) {
     y.baseSpeedMargin_m_per_s = readNumber(t, "base_speed_margin_m_per_s", kSpeedMargin);
   if (t.has("base_height_margin_m"))
     y.baseHeightMargin_m = readNumber(t, "base_height_margin_m", kHeightMargin);
+  if (t.has("com_speed_margin_m_per_s"))
+    y.comSpeedMargin_m_per_s = readNumber(t, "com_speed_margin_m_per_s", kSpeedMargin);
+  if (t.has("takeoff_vertical_speed_max_m_per_s"))
+    y.takeoffVerticalSpeedMax_m_per_s =
+        readNumber(t, "takeoff_vertical_speed_max_m_per_s", kSpeedMargin);
   t.rejectUnknownKeys();
   return y;
 }
@@ -437,6 +443,22 @@ SolverSpec readSolver(const TomlTable& t) {
                      : IntegratorMethod::Adams;
   s.relativeTolerance = numberOr(t, "relative_tolerance", kTolerance, s.relativeTolerance);
   s.controls = choiceOr(t, "controls", {"linear", "constant"}, s.controls);
+  s.barrier = choiceOr(t, "barrier", {"monotone", "adaptive"}, s.barrier);
+  if (const auto ipopt = t.optionalTable("ipopt"))
+    for (const std::string& key : ipopt->keys()) {
+      const std::string type = ipopt->typeOf(key);
+      if (type == "string")
+        s.ipoptStrings[key] = ipopt->string(key);
+      else if (type == "integer")
+        s.ipoptIntegers[key] =
+            readInt(*ipopt, key, std::numeric_limits<int>::min(), std::numeric_limits<int>::max());
+      else if (type == "float")
+        s.ipoptNumbers[key] = ipopt->number(key);
+      else
+        ipopt->fail(
+            key,
+            "expected an Ipopt option's value (a string, an integer or a number), got " + type);
+    }
   s.checkpointEvery = intOr(t, "checkpoint_every", 1, 100000, s.checkpointEvery);
   t.rejectUnknownKeys();
   return s;
@@ -740,7 +762,15 @@ toml::table experimentTable(const ExperimentSpec& spec) {
                      {"integrator", s.integrator == IntegratorMethod::Bdf ? "bdf" : "adams"},
                      {"relative_tolerance", s.relativeTolerance},
                      {"controls", s.controls},
+                     {"barrier", s.barrier},
                      {"checkpoint_every", static_cast<int64_t>(s.checkpointEvery)}};
+  if (!s.ipoptStrings.empty() || !s.ipoptNumbers.empty() || !s.ipoptIntegers.empty()) {
+    toml::table ipopt;
+    for (const auto& [k, v] : s.ipoptStrings) ipopt.insert(k, v);
+    for (const auto& [k, v] : s.ipoptNumbers) ipopt.insert(k, v);
+    for (const auto& [k, v] : s.ipoptIntegers) ipopt.insert(k, static_cast<int64_t>(v));
+    solver.insert("ipopt", std::move(ipopt));
+  }
   toml::table root{{"description", spec.description},
                    {"subject", spec.subject},
                    {"variant", spec.variant},
@@ -757,23 +787,26 @@ toml::table experimentTable(const ExperimentSpec& spec) {
     toml::array distances;
     for (const LandingDistance& d : y.landingDistances)
       distances.push_back(toml::table{{"a", d.a}, {"b", d.b}, {"max_m", d.max_m}});
-    root.insert("synthesis",
-                toml::table{{"from", y.from},
-                            {"distance_points", stringArray(y.distancePoints)},
-                            {"landing_points", stringArray(y.landingPoints)},
-                            {"landing_distance", std::move(distances)},
-                            {"distance_weight", y.distanceWeight},
-                            {"head_weight", y.headWeight},
-                            {"head_segment", y.headSegment},
-                            {"angle_margin_rad", y.angleMargin_rad},
-                            {"speed_factor", y.speedFactor},
-                            {"min_speed", y.minSpeed},
-                            {"duration_factor", intervalArray(y.durationFactor)},
-                            {"torque_limits", y.torqueLimits},
-                            {"torque_factor", y.torqueFactor},
-                            {"initial_speed_margin_m_per_s", y.initialSpeedMargin_m_per_s},
-                            {"base_speed_margin_m_per_s", y.baseSpeedMargin_m_per_s},
-                            {"base_height_margin_m", y.baseHeightMargin_m}});
+    root.insert(
+        "synthesis",
+        toml::table{{"from", y.from},
+                    {"distance_points", stringArray(y.distancePoints)},
+                    {"landing_points", stringArray(y.landingPoints)},
+                    {"landing_distance", std::move(distances)},
+                    {"distance_weight", y.distanceWeight},
+                    {"head_weight", y.headWeight},
+                    {"head_segment", y.headSegment},
+                    {"angle_margin_rad", y.angleMargin_rad},
+                    {"speed_factor", y.speedFactor},
+                    {"min_speed", y.minSpeed},
+                    {"duration_factor", intervalArray(y.durationFactor)},
+                    {"torque_limits", y.torqueLimits},
+                    {"torque_factor", y.torqueFactor},
+                    {"initial_speed_margin_m_per_s", y.initialSpeedMargin_m_per_s},
+                    {"base_speed_margin_m_per_s", y.baseSpeedMargin_m_per_s},
+                    {"base_height_margin_m", y.baseHeightMargin_m},
+                    {"com_speed_margin_m_per_s", y.comSpeedMargin_m_per_s},
+                    {"takeoff_vertical_speed_max_m_per_s", y.takeoffVerticalSpeedMax_m_per_s}});
   }
   return root;
 }

@@ -195,6 +195,15 @@ struct SynthesisSpec {
   /// the reconstruction's nodes span, widened by this (m) (negative: the model's range). A
   /// synthesis otherwise lands sitting: the pelvis at the ground, the legs straight ahead.
   double baseHeightMargin_m = -1;
+  /// The centre of mass' horizontal velocity at every node no more than the reconstruction's
+  /// largest plus this (m/s) (negative: no such bound): the athlete's sprint capacity, which
+  /// the torque muscles of a two-step window do not model. Without it, muscles fitted to a
+  /// reconstruction accelerate the body in every contact (BENCHMARKS.md, "Synthesis trials").
+  double comSpeedMargin_m_per_s = -1;
+  /// The centre of mass' vertical velocity at the last lift-off at most this (m/s; negative:
+  /// no such bound): holds the take-off to the vertical velocities real long jumpers reach
+  /// where the muscles fitted to a stand-in's reconstruction would exceed them.
+  double takeoffVerticalSpeedMax_m_per_s = -1;
   /// The torque muscles' limits at every node (the subject's MuscleSet: defaults and its
   /// fitted file musclemodels/fitted/SUBJECT.toml where there is one).
   bool torqueLimits = true;
@@ -220,7 +229,16 @@ struct SolverSpec {
   IntegratorMethod integrator = IntegratorMethod::Bdf;
   double relativeTolerance = 1e-8;
   std::string controls = "linear";  ///< "linear" or "constant" (piecewise)
-  int checkpointEvery = 5;          ///< iterations between saved iterates
+  /// Ipopt's barrier parameter update (its mu_strategy): "monotone" (Fiacco-McCormick, mu
+  /// lowered once a barrier problem is solved) or "adaptive" (mu from the complementarity at
+  /// every iteration, Nocedal, Waechter & Waltz 2009).
+  std::string barrier = "monotone";
+  /// [solver.ipopt]: Ipopt options by Ipopt's own names, passed as they are after the
+  /// project's (so they win); Ipopt itself rejects an unknown name or a bad value.
+  std::map<std::string, std::string> ipoptStrings;
+  std::map<std::string, double> ipoptNumbers;
+  std::map<std::string, int> ipoptIntegers;
+  int checkpointEvery = 5;  ///< iterations between saved iterates
 };
 
 /// One `--set key=value`: a dotted key ("solver.max_iterations", "phases.3.intervals",

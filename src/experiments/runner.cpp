@@ -72,6 +72,10 @@ ocp::SolverOptions solverOptions(const ExperimentSpec& spec, const RunOptions& o
   // 0 in the file: not asked (Ipopt's default, 1e20).
   s.acceptableObjectiveChange =
       spec.solver.acceptableObjectiveChange > 0 ? spec.solver.acceptableObjectiveChange : 1e20;
+  s.ipoptStringOptions["mu_strategy"] = spec.solver.barrier;
+  for (const auto& [k, v] : spec.solver.ipoptStrings) s.ipoptStringOptions[k] = v;
+  s.ipoptNumericOptions = spec.solver.ipoptNumbers;
+  s.ipoptIntegerOptions = spec.solver.ipoptIntegers;
   s.evaluation.threads = o.threads.value_or(spec.solver.threads);
   s.progress = progress;
   s.interrupt = o.interrupt;

@@ -198,6 +198,22 @@ void applyReconstructionBounds(const ExperimentSpec& spec, const Model& model,
       qdotMax = qdotMax.cwiseMax(L.qdot(x));
       torqueMax = torqueMax.cwiseMax(L.tau(x).cwiseAbs());
     }
+  // The reconstruction's fastest centre of mass (at its nodes).
+  const auto comSpeed = std::make_shared<const CentreOfMassVelocity>(model, 0);
+  double comSpeedMax = -ocp::kInf;
+  if (y.comSpeedMargin_m_per_s >= 0) {
+    const std::unique_ptr<ocp::Workspace> ws = comSpeed->createWorkspace();
+    Eigen::VectorXd v(1);
+    for (const ocp::PhaseIterate& ph : guess.phases)
+      for (int k = 0; k < ph.states.cols(); ++k) {
+        comSpeed->calc(*ws, ocp::NodePoint{}, ph.states.col(k), Eigen::VectorXd(), guess.parameters,
+                       v);
+        comSpeedMax = std::max(comSpeedMax, v[0]);
+      }
+  }
+  int lastContact = -1;  // the take-off
+  for (size_t i = 0; i < out.phases.size(); ++i)
+    if (out.phases[i].kind == PhaseKind::Contact) lastContact = static_cast<int>(i);
   for (size_t i = 0; i < out.problem.phases.size(); ++i) {
     ocp::Phase& ph = out.problem.phases[i];
     Eigen::VectorXd& lo = ph.stateBounds.lower;
@@ -238,6 +254,25 @@ void applyReconstructionBounds(const ExperimentSpec& spec, const Model& model,
         L.qdot(ph.initialStateBounds.lower)[d] = L.qdot(x0)[d] - y.initialSpeedMargin_m_per_s;
         L.qdot(ph.initialStateBounds.upper)[d] = L.qdot(x0)[d] + y.initialSpeedMargin_m_per_s;
       }
+    }
+    if (y.comSpeedMargin_m_per_s >= 0) {
+      ocp::PathConstraint pc;
+      pc.name = "com_speed";
+      pc.function = comSpeed;
+      pc.lower = Eigen::VectorXd::Constant(1, -ocp::kInf);
+      pc.upper = Eigen::VectorXd::Constant(1, comSpeedMax + y.comSpeedMargin_m_per_s);
+      pc.scale = Eigen::VectorXd::Constant(1, 1.0);
+      ph.pathConstraints.push_back(pc);
+    }
+    if (y.takeoffVerticalSpeedMax_m_per_s >= 0 && static_cast<int>(i) == lastContact) {
+      ocp::PathConstraint pc;
+      pc.name = "takeoff_vertical_speed";
+      pc.function = std::make_shared<const CentreOfMassVelocity>(model, 2);
+      pc.lower = Eigen::VectorXd::Constant(1, -ocp::kInf);
+      pc.upper = Eigen::VectorXd::Constant(1, y.takeoffVerticalSpeedMax_m_per_s);
+      pc.scale = Eigen::VectorXd::Constant(1, 1.0);
+      pc.nodes = {-1};  // the lift-off
+      ph.pathConstraints.push_back(pc);
     }
     const double h = guess.phases[i].duration;
     ph.duration.lower = h * y.durationFactor.lower;

@@ -1,5 +1,6 @@
 #include "experiments/synthesis_functions.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "common/error.hpp"
@@ -115,6 +116,55 @@ bool SagittalSegmentAngle::calcJacobian(ocp::Workspace&, const ocp::NodePoint&, 
                                         ocp::VectorIn, ocp::VectorIn, ocp::MatrixOut gx,
                                         ocp::MatrixOut, ocp::MatrixOut) const {
   gx.block(0, layout_.qOffset(), 1, layout_.nq()) = coefficients_.transpose();
+  return true;
+}
+
+CentreOfMassVelocity::CentreOfMassVelocity(const Model& model, int axis)
+    : model_(model), layout_(model), totalMass_kg_(model.totalMass()), axis_(axis) {
+  LONGJUMP_ASSERT(axis >= 0 && axis <= 2, "a centre-of-mass velocity axis is 0, 1 or 2");
+}
+
+std::unique_ptr<ocp::Workspace> CentreOfMassVelocity::createWorkspace() const {
+  return std::make_unique<KinematicsWorkspace>(model_);
+}
+
+double CentreOfMassVelocity::velocity(ModelWorkspace& ws) const {
+  double mv = 0;
+  const std::vector<SegmentInfo>& segments = model_.segments();
+  for (size_t i = 0; i < segments.size(); ++i)
+    mv += segments[i].mass_kg * ws.stationVelocity(static_cast<int>(i), segments[i].com_m)[axis_];
+  return mv / totalMass_kg_;
+}
+
+void CentreOfMassVelocity::calc(ocp::Workspace& wsBase, const ocp::NodePoint&, ocp::VectorIn x,
+                                ocp::VectorIn, ocp::VectorIn, ocp::VectorOut out) const {
+  ModelWorkspace& ws = kinematicsWorkspace(wsBase);
+  ws.setState(layout_.q(x), layout_.qdot(x));
+  out[0] = velocity(ws);
+}
+
+bool CentreOfMassVelocity::calcJacobian(ocp::Workspace& wsBase, const ocp::NodePoint&,
+                                        ocp::VectorIn x, ocp::VectorIn, ocp::VectorIn,
+                                        ocp::MatrixOut gx, ocp::MatrixOut, ocp::MatrixOut) const {
+  ModelWorkspace& ws = kinematicsWorkspace(wsBase);
+  const int n = layout_.nq();
+  const auto q = layout_.q(x), qd = layout_.qdot(x);
+  ws.setState(q, qd);
+  const std::vector<SegmentInfo>& segments = model_.segments();
+  Eigen::RowVectorXd dv = Eigen::RowVectorXd::Zero(n);
+  for (size_t i = 0; i < segments.size(); ++i)
+    dv +=
+        segments[i].mass_kg * ws.stationJacobian(static_cast<int>(i), segments[i].com_m).row(axis_);
+  gx.block(0, layout_.qdotOffset(), 1, n) = dv / totalMass_kg_;
+  const double base = velocity(ws);
+  Eigen::VectorXd qp = q;
+  for (int j = 0; j < n; ++j) {
+    const double h = 1e-7 * std::max(1.0, std::abs(q[j]));
+    qp[j] = q[j] + h;
+    ws.setState(qp, qd);
+    gx(0, layout_.qOffset() + j) = (velocity(ws) - base) / h;
+    qp[j] = q[j];
+  }
   return true;
 }
 

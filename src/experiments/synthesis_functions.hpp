@@ -85,6 +85,34 @@ class SagittalSegmentAngle final : public ocp::NodeFunction {
   std::string name_;
 };
 
+/// The whole body's centre-of-mass velocity along one world axis (m/s; 0 = x, 2 = z): sum
+/// m_i v_i / M over the segments' mass centres. In the synthesis its x bounds the athlete's
+/// sprint capacity (the torque muscles of a two-step window do not model how fast he can
+/// run) and its z at the take-off the vertical velocity real jumpers reach.
+class CentreOfMassVelocity final : public ocp::NodeFunction {
+ public:
+  CentreOfMassVelocity(const Model& model, int axis);
+  int numOutputs() const override { return 1; }
+  std::vector<std::string> outputNames() const override {
+    return {axis_ == 0 ? "com_vx" : axis_ == 1 ? "com_vy" : "com_vz"};
+  }
+  std::unique_ptr<ocp::Workspace> createWorkspace() const override;
+  void calc(ocp::Workspace& ws, const ocp::NodePoint& at, ocp::VectorIn x, ocp::VectorIn u,
+            ocp::VectorIn p, ocp::VectorOut out) const override;
+  /// The qdot columns: the mass-weighted station Jacobians (qdot = u for every mobilizer);
+  /// the q columns: forward differences of the velocity, as PointKinematics.
+  bool calcJacobian(ocp::Workspace& ws, const ocp::NodePoint& at, ocp::VectorIn x, ocp::VectorIn u,
+                    ocp::VectorIn p, ocp::MatrixOut gx, ocp::MatrixOut gu,
+                    ocp::MatrixOut gp) const override;
+
+ private:
+  double velocity(ModelWorkspace& ws) const;
+  Model model_;
+  StateLayout layout_;
+  double totalMass_kg_;
+  int axis_;
+};
+
 /// -p[parameterIndex] * 1: the Mayer term that maximises the jumping distance p_d.
 std::shared_ptr<const ocp::PointFunction> makeNegatedParameter(int parameterIndex,
                                                                const std::string& name);

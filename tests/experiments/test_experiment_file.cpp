@@ -99,6 +99,12 @@ integrator = "adams"
 relative_tolerance = 1e-7
 controls = "constant"
 checkpoint_every = 10
+barrier = "adaptive"
+
+[solver.ipopt]
+perturb_always_cd = "yes"
+mu_init = 0.01
+acceptable_iter = 5
 )";
 
 const char* kMinimal = R"(
@@ -227,6 +233,10 @@ void expectSameSpec(const ExperimentSpec& a, const ExperimentSpec& b) {
   EXPECT_EQ(sa.integrator, sb.integrator);
   EXPECT_EQ(sa.relativeTolerance, sb.relativeTolerance);
   EXPECT_EQ(sa.controls, sb.controls);
+  EXPECT_EQ(sa.barrier, sb.barrier);
+  EXPECT_EQ(sa.ipoptStrings, sb.ipoptStrings);
+  EXPECT_EQ(sa.ipoptNumbers, sb.ipoptNumbers);
+  EXPECT_EQ(sa.ipoptIntegers, sb.ipoptIntegers);
   EXPECT_EQ(sa.checkpointEvery, sb.checkpointEvery);
 }
 
@@ -330,6 +340,12 @@ TEST(ExperimentFile, FullFileReadsEveryFieldAsWritten) {
   EXPECT_DOUBLE_EQ(s.solver.relativeTolerance, 1e-7);
   EXPECT_EQ(s.solver.controls, "constant");
   EXPECT_EQ(s.solver.checkpointEvery, 10);
+  EXPECT_EQ(s.solver.barrier, "adaptive");
+  // Ipopt's own options by type: TOML strings, numbers and integers.
+  EXPECT_EQ(s.solver.ipoptStrings,
+            (std::map<std::string, std::string>{{"perturb_always_cd", "yes"}}));
+  EXPECT_EQ(s.solver.ipoptNumbers, (std::map<std::string, double>{{"mu_init", 0.01}}));
+  EXPECT_EQ(s.solver.ipoptIntegers, (std::map<std::string, int>{{"acceptable_iter", 5}}));
 }
 
 TEST(ExperimentFile, DefaultsAreFilledIn) {
@@ -423,6 +439,10 @@ TEST(ExperimentFile, WrongTypesAreNamed) {
                    {"exp.toml", "constraints.grf_nonnegative", "expected true or false"});
   expectParseError(std::string(kMinimal) + "\n[solver]\nthreads = 2.5\n",
                    {"exp.toml", "solver.threads", "expected an integer from 1 to 256", "2.5"});
+  expectParseError(std::string(kMinimal) + "\n[solver.ipopt]\nmu_init = [0.1]\n",
+                   {"exp.toml", "solver.ipopt.mu_init", "an Ipopt option's value", "array"});
+  expectParseError(std::string(kMinimal) + "\n[solver]\nbarrier = \"fast\"\n",
+                   {"exp.toml", "solver.barrier", "\"monotone\", \"adaptive\""});
   expectParseError(std::string(kMinimal) + "\n[constraints]\nabove_ground = \"toe_r\"\n",
                    {"exp.toml", "constraints.above_ground", "expected an array of strings"});
   expectParseError(replaced(kMinimal, "variant = \"3d\"", "variant = \"2d\""),

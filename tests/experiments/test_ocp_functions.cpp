@@ -176,6 +176,12 @@ const std::vector<Case>& cases() {
              return fromNodeFunction(std::make_shared<PointDistanceSquared>(m, pairs),
                                      Eigen::VectorXd());
            }});
+      for (int axis : {0, 2})
+        out.push_back({"CentreOfMassVelocity" + std::string(axis == 0 ? "X_" : "Z_") + tag, subject,
+                       variant, [axis](const Model& m, std::mt19937&) {
+                         return fromNodeFunction(std::make_shared<CentreOfMassVelocity>(m, axis),
+                                                 Eigen::VectorXd());
+                       }});
       if (variant == Variant::TwoDPlus)
         out.push_back(
             {"SagittalSegmentAngle_" + tag, subject, variant, [](const Model& m, std::mt19937&) {

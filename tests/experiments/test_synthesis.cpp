@@ -75,6 +75,8 @@ torque_factor = 1.1
 initial_speed_margin_m_per_s = 0.5
 base_speed_margin_m_per_s = 0.3
 base_height_margin_m = 0.05
+com_speed_margin_m_per_s = 0.4
+takeoff_vertical_speed_max_m_per_s = 3.9
 [[synthesis.landing_distance]]
 a = "heel_r"
 b = "heel_l"
@@ -119,6 +121,8 @@ TEST(SynthesisFile, ReadsEveryFieldAndWritesItBack) {
   EXPECT_DOUBLE_EQ(y.initialSpeedMargin_m_per_s, 0.5);
   EXPECT_DOUBLE_EQ(y.baseSpeedMargin_m_per_s, 0.3);
   EXPECT_DOUBLE_EQ(y.baseHeightMargin_m, 0.05);
+  EXPECT_DOUBLE_EQ(y.comSpeedMargin_m_per_s, 0.4);
+  EXPECT_DOUBLE_EQ(y.takeoffVerticalSpeedMax_m_per_s, 3.9);
   const ExperimentSpec back = parse(formatExperiment(s));
   EXPECT_EQ(formatExperiment(back), formatExperiment(s));
   EXPECT_EQ(back.synthesis.landingDistances.size(), 2u);
@@ -182,6 +186,31 @@ TEST(SagittalSegmentAngle, IsTheSegmentsWorldPitch) {
   const std::string message = test::errorOf(
       [] { SagittalSegmentAngle(test::model("nonamputee", Variant::ThreeD), "head"); });
   EXPECT_NE(message.find("turns about y"), std::string::npos) << message;
+}
+
+// The centre of mass' horizontal velocity against Simbody's own system mass centre.
+TEST(CentreOfMassVelocity, IsSimbodysSystemMassCentreVelocity) {
+  for (const char* subject : {"nonamputee", "amputee"})
+    for (const Variant variant : {Variant::TwoDPlus, Variant::ThreeD}) {
+      const Model& m = test::model(subject, variant);
+      const StateLayout L(m);
+      ModelWorkspace ws(m);
+      std::mt19937 rng(9);
+      for (int trial = 0; trial < 6; ++trial) {
+        const int axis = trial % 3;
+        const CentreOfMassVelocity com(m, axis);
+        const std::unique_ptr<ocp::Workspace> fws = com.createWorkspace();
+        Eigen::VectorXd x = Eigen::VectorXd::Zero(L.nx());
+        L.q(x) = test::randomQ(m, rng);
+        L.qdot(x) = test::randomVector(L.nq(), 3.0, rng);
+        ws.setState(L.q(x), L.qdot(x));
+        ws.system().realize(ws.state(), SimTK::Stage::Velocity);
+        const double expected = ws.matter().calcSystemMassCenterVelocityInGround(ws.state())[axis];
+        Eigen::VectorXd out(1);
+        com.calc(*fws, {}, x, Eigen::VectorXd(), Eigen::VectorXd(), out);
+        EXPECT_NEAR(out[0], expected, 1e-12 * std::max(1.0, std::abs(expected))) << subject;
+      }
+    }
 }
 
 struct ComposedSynthesis {
@@ -269,6 +298,17 @@ TEST(Synthesis, GuessAndBoundsComeFromTheReconstruction) {
       }
     }
   }
+  double comSpeedMax = -1e9;
+  {
+    ModelWorkspace w(*c.model);
+    for (const ocp::PhaseIterate& g : c.guess.phases)
+      for (int k = 0; k < g.states.cols(); ++k) {
+        w.setState(L.q(g.states.col(k)), L.qdot(g.states.col(k)));
+        w.system().realize(w.state(), SimTK::Stage::Velocity);
+        comSpeedMax =
+            std::max(comSpeedMax, w.matter().calcSystemMassCenterVelocityInGround(w.state())[0]);
+      }
+  }
   for (size_t i = 0; i < P.phases.size(); ++i) {
     const ocp::Phase& ph = P.phases[i];
     const ocp::PhaseIterate& g = c.guess.phases[i];
@@ -304,6 +344,24 @@ TEST(Synthesis, GuessAndBoundsComeFromTheReconstruction) {
       landing += pc.name == "landing" || pc.name == "landing_marks" || pc.name == "landing_posture";
     }
     EXPECT_EQ(torque, 2) << ph.name;
+    // The centre of mass no faster than the reconstruction's fastest + 0.4 m/s, at every node.
+    int comSpeed = 0;
+    for (const auto& pc : ph.pathConstraints)
+      if (pc.name == "com_speed") {
+        ++comSpeed;
+        EXPECT_TRUE(pc.nodes.empty());
+        EXPECT_NEAR(pc.upper[0], comSpeedMax + 0.4, 1e-12);
+      }
+    EXPECT_EQ(comSpeed, 1) << ph.name;
+    // The CoM's vertical velocity at the lift-off of the take-off contact (the last contact).
+    int vertical = 0;
+    for (const auto& pc : ph.pathConstraints)
+      if (pc.name == "takeoff_vertical_speed") {
+        ++vertical;
+        EXPECT_EQ(pc.nodes, std::vector<int>{-1});
+        EXPECT_DOUBLE_EQ(pc.upper[0], 3.9);
+      }
+    EXPECT_EQ(vertical, c.ocp.phases[i].kind == PhaseKind::Contact ? 1 : 0) << ph.name;
     EXPECT_EQ(landing, i + 1 == P.phases.size() ? 3 : 0) << ph.name;
   }
 }
