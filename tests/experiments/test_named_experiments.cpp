@@ -5,7 +5,9 @@
 //    from its coordinates alone recovers the torques and the GRF;
 //  - every committed solution is dynamically consistent by its own dense trajectory alone:
 //    CoM acceleration = -g in flight and GRF/m - g in contact, F_z >= 0, torques within the
-//    experiment's bounds.
+//    experiment's bounds;
+//  - every committed synthesis keeps its fitted torque muscles' limits at the nodes, jumps
+//    farther than its reconstruction and takes off as real long jumpers do.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -23,7 +25,10 @@
 #include "experiments/runner.hpp"
 #include "io/table.hpp"
 #include "model/model.hpp"
+#include "model/state_layout.hpp"
 #include "model/subject.hpp"
+#include "muscle/muscle_set.hpp"
+#include "muscle/torque_limits.hpp"
 #include "ocp/transcription.hpp"
 
 using namespace longjump;
@@ -173,6 +178,59 @@ TEST(NamedExperiments, CommittedSolutionsAreDynamicallyConsistent) {
     ++checked;
   }
   EXPECT_GE(checked, 2) << "committed results in " << dir.string();
+}
+
+// The paper's motion synthesis, checked from its committed nodes alone: the torques within the
+// fitted muscles' limits at every node (issue 12: at most 1e-3 N m over), a jump longer than
+// the reconstruction it starts from (as in the paper), and a take-off within the range real
+// long jumpers reach: angle 15-25 deg, CoM velocity 8-10.1 m/s forward and 2.5-3.9 m/s up.
+// The range spans the paper's recorded and synthesized jumps (16.4-20.3 deg; 9.85 and 9.99 m/s
+// forward, 3.0-3.6 m/s up) and the world-class jump of Coh, Zvan & Kugovnik 2017 (24.1 deg,
+// 8.10 / 3.90 m/s; docs/experiments.md, "[synthesis]").
+TEST(NamedExperiments, CommittedSynthesesKeepTheirLimitsAndOutjumpTheirReconstructions) {
+  int checked = 0;
+  for (const char* name : {"synthesize-nonamputee", "synthesize-amputee"}) {
+    const fs::path dir = committed(name);
+    ASSERT_TRUE(fs::exists(dir / "summary.json")) << name << " is not committed";
+    const nlohmann::json s = readJson(dir / "summary.json");
+    EXPECT_TRUE(s.value("converged", false)) << name;
+    const experiments::ExperimentSpec spec = experiments::readExperiment(dir / "experiment.toml");
+    const Model model = Model::build(loadSubject(resolveSubjectFile(spec.subject, root())),
+                                     parseVariant(spec.variant));
+    const StateLayout L(model);
+    const muscle::MuscleSet muscles = muscle::MuscleSet::forModel(model, root());
+    const muscle::TorqueLimits limits(muscles, model);
+    const Table nodes = Table::readCsv(dir / "nodes.csv");
+    std::vector<std::string> tauColumns;
+    for (const std::string& c : nodes.names())
+      if (c.size() > 4 && c.compare(c.size() - 4, 4, "_tau") == 0) tauColumns.push_back(c);
+    ASSERT_EQ(static_cast<int>(tauColumns.size()), L.nact()) << name;
+    double worst = -1e9;
+    Eigen::VectorXd q(L.nq()), qdot(L.nq()), lo(L.nact()), hi(L.nact()), tau(L.nact());
+    for (int k = 0; k < nodes.rows(); ++k) {
+      for (int d = 0; d < L.nq(); ++d) {
+        q[d] = nodes.column(model.dofs()[d].name)[k];
+        qdot[d] = nodes.column(model.dofs()[d].name + "_qdot")[k];
+      }
+      for (int a = 0; a < L.nact(); ++a) tau[a] = nodes.column(tauColumns[a])[k];
+      limits.calc(q, qdot, lo, hi);
+      worst = std::max({worst, (tau - hi).maxCoeff(), (lo - tau).maxCoeff()});
+    }
+    EXPECT_LE(worst, 1e-3) << name << ": torque beyond the fitted muscles' limits (N m)";
+    const double reconstructed = s["synthesis"]["reconstruction"]["jump_distance_m"].get<double>();
+    EXPECT_GT(s["jump_distance_m"].get<double>(), reconstructed) << name;
+    const double angle = s["takeoff_angle_deg"].get<double>();
+    const double vx = s["takeoff_com_velocity_mps"][0].get<double>();
+    const double vz = s["takeoff_com_velocity_mps"][1].get<double>();
+    EXPECT_GE(angle, 15.0) << name;
+    EXPECT_LE(angle, 25.0) << name;
+    EXPECT_GE(vx, 8.0) << name;
+    EXPECT_LE(vx, 10.1) << name;
+    EXPECT_GE(vz, 2.5) << name;
+    EXPECT_LE(vz, 3.9 + 1e-3) << name;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 2);
 }
 
 }  // namespace
