@@ -415,6 +415,7 @@ SynthesisSpec readSynthesis(const TomlTable& t) {
     y.baseHeightMargin_m = readNumber(t, "base_height_margin_m", kHeightMargin);
   if (t.has("com_speed_margin_m_per_s"))
     y.comSpeedMargin_m_per_s = readNumber(t, "com_speed_margin_m_per_s", kSpeedMargin);
+  y.anatomicalRanges = booleanOr(t, "anatomical_ranges", y.anatomicalRanges);
   if (t.has("takeoff_vertical_speed_max_m_per_s"))
     y.takeoffVerticalSpeedMax_m_per_s =
         readNumber(t, "takeoff_vertical_speed_max_m_per_s", kSpeedMargin);
@@ -806,7 +807,8 @@ toml::table experimentTable(const ExperimentSpec& spec) {
                     {"base_speed_margin_m_per_s", y.baseSpeedMargin_m_per_s},
                     {"base_height_margin_m", y.baseHeightMargin_m},
                     {"com_speed_margin_m_per_s", y.comSpeedMargin_m_per_s},
-                    {"takeoff_vertical_speed_max_m_per_s", y.takeoffVerticalSpeedMax_m_per_s}});
+                    {"takeoff_vertical_speed_max_m_per_s", y.takeoffVerticalSpeedMax_m_per_s},
+                    {"anatomical_ranges", y.anatomicalRanges}});
   }
   return root;
 }

@@ -204,6 +204,11 @@ struct SynthesisSpec {
   /// no such bound): holds the take-off to the vertical velocities real long jumpers reach
   /// where the muscles fitted to a stand-in's reconstruction would exceed them.
   double takeoffVerticalSpeedMax_m_per_s = -1;
+  /// The rotational coordinates also within the model's anatomical ranges (DofInfo::lower,
+  /// upper), whatever the reconstruction reached: a prediction holds the joints where a body
+  /// can take them (the stand-in reconstruction with BKA straightens its residual knee to
+  /// -60 deg in the blade's contacts).
+  bool anatomicalRanges = false;
   /// The torque muscles' limits at every node (the subject's MuscleSet: defaults and its
   /// fitted file musclemodels/fitted/SUBJECT.toml where there is one).
   bool torqueLimits = true;

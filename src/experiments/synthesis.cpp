@@ -223,6 +223,13 @@ void applyReconstructionBounds(const ExperimentSpec& spec, const Model& model,
       if (rotation) {
         L.q(lo)[d] = qMin[d] - y.angleMargin_rad;
         L.q(hi)[d] = qMax[d] + y.angleMargin_rad;
+        const DofInfo& dof = model.dofs()[d];
+        if (y.anatomicalRanges && dof.upper > dof.lower) {
+          // Where the reconstruction's range lies wholly outside, the anatomical one alone.
+          const double a = std::max(L.q(lo)[d], dof.lower), b = std::min(L.q(hi)[d], dof.upper);
+          L.q(lo)[d] = a < b ? a : dof.lower;
+          L.q(hi)[d] = a < b ? b : dof.upper;
+        }
       } else if (y.baseHeightMargin_m >= 0 && std::abs(model.dofs()[d].axis.z()) > 0.99) {
         L.q(lo)[d] = qMin[d] - y.baseHeightMargin_m;  // the base's height
         L.q(hi)[d] = qMax[d] + y.baseHeightMargin_m;

@@ -77,6 +77,7 @@ base_speed_margin_m_per_s = 0.3
 base_height_margin_m = 0.05
 com_speed_margin_m_per_s = 0.4
 takeoff_vertical_speed_max_m_per_s = 3.9
+anatomical_ranges = true
 [[synthesis.landing_distance]]
 a = "heel_r"
 b = "heel_l"
@@ -123,6 +124,7 @@ TEST(SynthesisFile, ReadsEveryFieldAndWritesItBack) {
   EXPECT_DOUBLE_EQ(y.baseHeightMargin_m, 0.05);
   EXPECT_DOUBLE_EQ(y.comSpeedMargin_m_per_s, 0.4);
   EXPECT_DOUBLE_EQ(y.takeoffVerticalSpeedMax_m_per_s, 3.9);
+  EXPECT_TRUE(y.anatomicalRanges);
   const ExperimentSpec back = parse(formatExperiment(s));
   EXPECT_EQ(formatExperiment(back), formatExperiment(s));
   EXPECT_EQ(back.synthesis.landingDistances.size(), 2u);
@@ -319,12 +321,20 @@ TEST(Synthesis, GuessAndBoundsComeFromTheReconstruction) {
     }
     EXPECT_NEAR(ph.duration.lower, 0.8 * g.duration, 1e-12);
     EXPECT_NEAR(ph.duration.upper, 1.2 * g.duration, 1e-12);
-    for (int k = 0; k < g.states.cols(); ++k)
-      for (int d = 0; d < L.nq(); ++d) {
-        if (c.model->dofs()[d].kind != DofKind::Rotational) continue;
-        EXPECT_GE(g.states(d, k), ph.stateBounds.lower[d] + 0.2 - 1e-12);
-        EXPECT_LE(g.states(d, k), ph.stateBounds.upper[d] - 0.2 + 1e-12);
-      }
+    // Rotations within the reconstruction's range +- 0.2 rad (angle_margin_rad), cut to the
+    // model's anatomical range (anatomical_ranges).
+    for (int d = 0; d < L.nq(); ++d) {
+      const DofInfo& dof = c.model->dofs()[d];
+      if (dof.kind != DofKind::Rotational) continue;
+      double lo = 1e9, hi = -1e9;
+      for (const ocp::PhaseIterate& gg : c.guess.phases)
+        for (int k = 0; k < gg.states.cols(); ++k) {
+          lo = std::min(lo, gg.states(d, k));
+          hi = std::max(hi, gg.states(d, k));
+        }
+      EXPECT_NEAR(ph.stateBounds.lower[d], std::max(lo - 0.2, dof.lower), 1e-12) << dof.name;
+      EXPECT_NEAR(ph.stateBounds.upper[d], std::min(hi + 0.2, dof.upper), 1e-12) << dof.name;
+    }
     // Every phase carries the torque muscles' limits and the head term; only the last the
     // landing.
     int torque = 0, landing = 0;
