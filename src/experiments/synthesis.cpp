@@ -262,9 +262,16 @@ void applyReconstructionBounds(const ExperimentSpec& spec, const Model& model,
         L.qdot(ph.initialStateBounds.upper)[d] = L.qdot(x0)[d] + y.initialSpeedMargin_m_per_s;
       }
     }
-    if (y.comSpeedMargin_m_per_s >= 0) {
+    // In a flight the CoM's horizontal velocity is an invariant of the dynamics: a bound at
+    // more than one of its nodes would be a set of identical constraints, active together
+    // (the degeneracy of docs/ocp.md, "Block BFGS on the reconstructions"). So every node of
+    // a contact, and of the flights only the very first node; a flight after a lift-off keeps
+    // the velocity of the contact's last node (continuity).
+    const bool flight = out.phases[i].kind == PhaseKind::Flight;
+    if (y.comSpeedMargin_m_per_s >= 0 && (!flight || i == 0)) {
       ocp::PathConstraint pc;
       pc.name = "com_speed";
+      if (flight) pc.nodes = {0};
       pc.function = comSpeed;
       pc.lower = Eigen::VectorXd::Constant(1, -ocp::kInf);
       pc.upper = Eigen::VectorXd::Constant(1, comSpeedMax + y.comSpeedMargin_m_per_s);

@@ -354,15 +354,17 @@ TEST(Synthesis, GuessAndBoundsComeFromTheReconstruction) {
       landing += pc.name == "landing" || pc.name == "landing_marks" || pc.name == "landing_posture";
     }
     EXPECT_EQ(torque, 2) << ph.name;
-    // The centre of mass no faster than the reconstruction's fastest + 0.4 m/s, at every node.
+    // The centre of mass no faster than the reconstruction's fastest + 0.4 m/s: at every
+    // node of a contact, in the flights (where it is constant) at the first node only.
     int comSpeed = 0;
+    const bool flight = c.ocp.phases[i].kind == PhaseKind::Flight;
     for (const auto& pc : ph.pathConstraints)
       if (pc.name == "com_speed") {
         ++comSpeed;
-        EXPECT_TRUE(pc.nodes.empty());
+        EXPECT_EQ(pc.nodes, flight ? std::vector<int>{0} : std::vector<int>{}) << ph.name;
         EXPECT_NEAR(pc.upper[0], comSpeedMax + 0.4, 1e-12);
       }
-    EXPECT_EQ(comSpeed, 1) << ph.name;
+    EXPECT_EQ(comSpeed, !flight || i == 0 ? 1 : 0) << ph.name;
     // The CoM's vertical velocity at the lift-off of the take-off contact (the last contact).
     int vertical = 0;
     for (const auto& pc : ph.pathConstraints)
