@@ -207,6 +207,28 @@ class OcpNlp final : public Nlp {
     history_.push_back(info);
     if (info.iteration - lastReset_ < kWindow || history_.size() < kWindow + 1u) return;
     const IterationInfo& then = history_[history_.size() - 1 - kWindow];
+    // A feasible stall of the objective (block BFGS alone, e.g. a synthesis' distance): kWindow
+    // feasible iterations at one mu that changed the objective by less than kObjectiveStall of
+    // itself. Ipopt's acceptable test would end the solve there (with a longer window, see
+    // docs/ocp.md, "The synthesis' stall"), but a fresh model from such a point found more.
+    constexpr double kObjectiveStall = 1e-5;
+    bool objectiveStall = opt_.blockUpdate == BlockUpdate::Bfgs &&
+                          std::abs(info.objective - then.objective) <=
+                              kObjectiveStall * std::max(1.0, std::abs(info.objective)) &&
+                          info.dualInfeasibility > 100 * opt_.tolerance;
+    for (size_t k = history_.size() - kWindow; objectiveStall && k < history_.size(); ++k)
+      objectiveStall = !history_[k].restoration && history_[k].mu == info.mu &&
+                       history_[k].primalInfeasibility <= 100 * opt_.constraintTolerance;
+    if (objectiveStall) {
+      lastReset_ = info.iteration;
+      hess_->reset();
+      if (opt_.progress)
+        *opt_.progress << "     block BFGS reset: " << kWindow
+                       << " feasible iterations changed the objective by less than "
+                       << kObjectiveStall << " of itself (dual infeasibility "
+                       << info.dualInfeasibility << ")\n";
+      return;
+    }
     if (!(info.dualInfeasibility > 100 * opt_.tolerance) ||
         info.dualInfeasibility < kMinDecrease * then.dualInfeasibility)
       return;
