@@ -208,16 +208,17 @@ class OcpNlp final : public Nlp {
     if (info.iteration - lastReset_ < kWindow || history_.size() < kWindow + 1u) return;
     const IterationInfo& then = history_[history_.size() - 1 - kWindow];
     // A feasible stall of the objective (block BFGS alone, e.g. a synthesis' distance): kWindow
-    // feasible iterations at one mu that changed the objective by less than kObjectiveStall of
-    // itself. Ipopt's acceptable test would end the solve there (with a longer window, see
-    // docs/ocp.md, "The synthesis' stall"), but a fresh model from such a point found more.
+    // feasible iterations that changed the objective by less than kObjectiveStall of itself
+    // (at any mu: the adaptive barrier moves it at every iteration). Ipopt's acceptable test would
+    // end the solve there (with a longer window, see docs/ocp.md, "The synthesis' stall"), but a
+    // fresh model from such a point found more.
     constexpr double kObjectiveStall = 1e-5;
     bool objectiveStall = opt_.blockUpdate == BlockUpdate::Bfgs &&
                           std::abs(info.objective - then.objective) <=
                               kObjectiveStall * std::max(1.0, std::abs(info.objective)) &&
                           info.dualInfeasibility > 100 * opt_.tolerance;
     for (size_t k = history_.size() - kWindow; objectiveStall && k < history_.size(); ++k)
-      objectiveStall = !history_[k].restoration && history_[k].mu == info.mu &&
+      objectiveStall = !history_[k].restoration &&
                        history_[k].primalInfeasibility <= 100 * opt_.constraintTolerance;
     if (objectiveStall) {
       lastReset_ = info.iteration;
