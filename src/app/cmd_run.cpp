@@ -95,6 +95,15 @@ void printSummary(const experiments::RunResult& r) {
     std::printf("  last lift-off CoM velocity (%.2f, %.2f) m/s, angle %.1f deg\n",
                 s["takeoff_com_velocity_mps"][0].get<double>(),
                 s["takeoff_com_velocity_mps"][1].get<double>(), num(s, "takeoff_angle_deg"));
+  if (s.contains("synthesis") && s["synthesis"].is_object() &&
+      s["synthesis"].contains("reconstruction")) {
+    const auto& rec = s["synthesis"]["reconstruction"];
+    if (rec["takeoff_angle_deg"].is_number() && rec["takeoff_com_velocity_mps"].is_array())
+      std::printf("  reconstructed (%.2f, %.2f) m/s, angle %.1f deg, %.3f m (%s)\n",
+                  rec["takeoff_com_velocity_mps"][0].get<double>(),
+                  rec["takeoff_com_velocity_mps"][1].get<double>(), num(rec, "takeoff_angle_deg"),
+                  num(rec, "jump_distance_m"), s["synthesis"].value("from", "?").c_str());
+  }
   if (s["rsp_k_Nm_per_rad"].is_number())
     std::printf("  RSP stiffness %.0f N m/rad (%s)\n", num(s, "rsp_k_Nm_per_rad"),
                 s.value("rsp_k_estimated", false) ? "estimated" : "fixed");
