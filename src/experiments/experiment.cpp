@@ -445,6 +445,7 @@ SolverSpec readSolver(const TomlTable& t) {
   s.relativeTolerance = numberOr(t, "relative_tolerance", kTolerance, s.relativeTolerance);
   s.controls = choiceOr(t, "controls", {"linear", "constant"}, s.controls);
   s.barrier = choiceOr(t, "barrier", {"monotone", "adaptive"}, s.barrier);
+  s.stallRestarts = intOr(t, "stall_restarts", -1, 100000, s.stallRestarts);
   if (const auto ipopt = t.optionalTable("ipopt"))
     for (const std::string& key : ipopt->keys()) {
       const std::string type = ipopt->typeOf(key);
@@ -764,6 +765,7 @@ toml::table experimentTable(const ExperimentSpec& spec) {
                      {"relative_tolerance", s.relativeTolerance},
                      {"controls", s.controls},
                      {"barrier", s.barrier},
+                     {"stall_restarts", static_cast<int64_t>(s.stallRestarts)},
                      {"checkpoint_every", static_cast<int64_t>(s.checkpointEvery)}};
   if (!s.ipoptStrings.empty() || !s.ipoptNumbers.empty() || !s.ipoptIntegers.empty()) {
     toml::table ipopt;

@@ -191,9 +191,10 @@ struct SynthesisSpec {
   /// board runs at the speed the approach built up: with speed_factor's 1.2 a synthesis sped
   /// the pelvis from 10.0 to 11.9 m/s within the last two steps.
   double baseSpeedMargin_m_per_s = -1;
-  /// The base's height (its vertical translation, pelvis_tz) at every node within the range
-  /// the reconstruction's nodes span, widened by this (m) (negative: the model's range). A
-  /// synthesis otherwise lands sitting: the pelvis at the ground, the legs straight ahead.
+  /// The base's height (its vertical translation, pelvis_tz) at every node of a phase within
+  /// the range the reconstruction's nodes of that phase span, widened by this (m) (negative:
+  /// the model's range). A synthesis otherwise lands sitting (the pelvis at the ground, the
+  /// legs straight ahead), and with one range for the whole motion it ran crouched.
   double baseHeightMargin_m = -1;
   /// The centre of mass' horizontal velocity at every node no more than the reconstruction's
   /// largest plus this (m/s) (negative: no such bound): the athlete's sprint capacity, which
@@ -238,6 +239,9 @@ struct SolverSpec {
   /// lowered once a barrier problem is solved) or "adaptive" (mu from the complementarity at
   /// every iteration, Nocedal, Waechter & Waltz 2009).
   std::string barrier = "monotone";
+  /// Restarts of the block BFGS on a feasible stall of the objective (ocp::SolverOptions::
+  /// maxStallRestarts; -1: no limit).
+  int stallRestarts = -1;
   /// [solver.ipopt]: Ipopt options by Ipopt's own names, passed as they are after the
   /// project's (so they win); Ipopt itself rejects an unknown name or a bad value.
   std::map<std::string, std::string> ipoptStrings;

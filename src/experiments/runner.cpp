@@ -73,6 +73,7 @@ ocp::SolverOptions solverOptions(const ExperimentSpec& spec, const RunOptions& o
   s.acceptableObjectiveChange =
       spec.solver.acceptableObjectiveChange > 0 ? spec.solver.acceptableObjectiveChange : 1e20;
   s.ipoptStringOptions["mu_strategy"] = spec.solver.barrier;
+  s.maxStallRestarts = spec.solver.stallRestarts;
   for (const auto& [k, v] : spec.solver.ipoptStrings) s.ipoptStringOptions[k] = v;
   s.ipoptNumericOptions = spec.solver.ipoptNumbers;
   s.ipoptIntegerOptions = spec.solver.ipoptIntegers;

@@ -231,8 +231,14 @@ void applyReconstructionBounds(const ExperimentSpec& spec, const Model& model,
           L.q(hi)[d] = a < b ? b : dof.upper;
         }
       } else if (y.baseHeightMargin_m >= 0 && std::abs(model.dofs()[d].axis.z()) > 0.99) {
-        L.q(lo)[d] = qMin[d] - y.baseHeightMargin_m;  // the base's height
-        L.q(hi)[d] = qMax[d] + y.baseHeightMargin_m;
+        // The base's height within this phase's range in the reconstruction: over the whole
+        // motion the range includes the landing's pelvis near the ground, and with it a
+        // synthesis ran its approach crouched, the CoM at 0.5-0.75 m.
+        const Eigen::MatrixXd& X = guess.phases[i].states;
+        const double zMin = X.row(L.qOffset() + d).minCoeff();
+        const double zMax = X.row(L.qOffset() + d).maxCoeff();
+        L.q(lo)[d] = zMin - y.baseHeightMargin_m;
+        L.q(hi)[d] = zMax + y.baseHeightMargin_m;
       }
       const double limit = rotation ? c.speedLimit_rad_per_s : c.speedLimit_m_per_s;
       const double s = std::min(limit, std::max(y.minSpeed, y.speedFactor * speedMax[d]));

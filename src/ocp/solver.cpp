@@ -189,6 +189,7 @@ class OcpNlp final : public Nlp {
 
   double lastProgressSeconds_ = 0;
   int lastReset_ = 0;
+  int stallRestarts_ = 0;
   std::vector<IterationInfo> history_;
 
   /// Block BFGS can lock itself into a too stiff approximation on the reconstructions: full
@@ -214,6 +215,7 @@ class OcpNlp final : public Nlp {
     // fresh model from such a point found more.
     constexpr double kObjectiveStall = 1e-5;
     bool objectiveStall = opt_.blockUpdate == BlockUpdate::Bfgs &&
+                          (opt_.maxStallRestarts < 0 || stallRestarts_ < opt_.maxStallRestarts) &&
                           std::abs(info.objective - then.objective) <=
                               kObjectiveStall * std::max(1.0, std::abs(info.objective)) &&
                           info.dualInfeasibility > 100 * opt_.tolerance;
@@ -222,6 +224,7 @@ class OcpNlp final : public Nlp {
                        history_[k].primalInfeasibility <= 100 * opt_.constraintTolerance;
     if (objectiveStall) {
       lastReset_ = info.iteration;
+      ++stallRestarts_;
       hess_->reset();
       if (opt_.progress)
         *opt_.progress << "     block BFGS reset: " << kWindow

@@ -45,9 +45,12 @@ struct SolverOptions {
   /// relative change to stay below this (1e20: not asked). With acceptableTolerance loose,
   /// it ends a solve that has reached its noise floor (docs/ocp.md, "The noise floor").
   double acceptableObjectiveChange = 1e20;
-  double constraintTolerance = 1e-6;    ///< Ipopt constr_viol_tol (unscaled)
-  int limitedMemoryHistory = 20;        ///< docs/pitfalls.md: 20 cut iterations 304 -> 171
-  double maxSeconds = 0;                ///< 0: no limit
+  double constraintTolerance = 1e-6;  ///< Ipopt constr_viol_tol (unscaled)
+  int limitedMemoryHistory = 20;      ///< docs/pitfalls.md: 20 cut iterations 304 -> 171
+  double maxSeconds = 0;              ///< 0: no limit
+  /// How often the block BFGS may restart on a feasible stall of the objective (negative: no
+  /// limit); once spent, Ipopt's acceptable test ends the solve at the next stall.
+  int maxStallRestarts = -1;
   EvaluationOptions evaluation;         ///< threads, sensitivity method
   std::ostream* progress = &std::cerr;  ///< one line per iteration; nullptr: silent
   int ipoptPrintLevel = 0;              ///< Ipopt's own output (stdout), 0: none

@@ -100,6 +100,7 @@ relative_tolerance = 1e-7
 controls = "constant"
 checkpoint_every = 10
 barrier = "adaptive"
+stall_restarts = 2
 
 [solver.ipopt]
 perturb_always_cd = "yes"
@@ -234,6 +235,7 @@ void expectSameSpec(const ExperimentSpec& a, const ExperimentSpec& b) {
   EXPECT_EQ(sa.relativeTolerance, sb.relativeTolerance);
   EXPECT_EQ(sa.controls, sb.controls);
   EXPECT_EQ(sa.barrier, sb.barrier);
+  EXPECT_EQ(sa.stallRestarts, sb.stallRestarts);
   EXPECT_EQ(sa.ipoptStrings, sb.ipoptStrings);
   EXPECT_EQ(sa.ipoptNumbers, sb.ipoptNumbers);
   EXPECT_EQ(sa.ipoptIntegers, sb.ipoptIntegers);
@@ -341,6 +343,7 @@ TEST(ExperimentFile, FullFileReadsEveryFieldAsWritten) {
   EXPECT_EQ(s.solver.controls, "constant");
   EXPECT_EQ(s.solver.checkpointEvery, 10);
   EXPECT_EQ(s.solver.barrier, "adaptive");
+  EXPECT_EQ(s.solver.stallRestarts, 2);
   // Ipopt's own options by type: TOML strings, numbers and integers.
   EXPECT_EQ(s.solver.ipoptStrings,
             (std::map<std::string, std::string>{{"perturb_always_cd", "yes"}}));

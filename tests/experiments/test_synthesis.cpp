@@ -278,25 +278,28 @@ TEST(Synthesis, GuessAndBoundsComeFromTheReconstruction) {
   }
   // The base's translational velocities within the reconstruction's range +- 0.3 m/s at
   // every node (base_speed_margin_m_per_s), the rotations' within speed_factor times theirs.
-  // The base's height within its range +- 0.05 m (base_height_margin_m), its x free.
+  // The base's height within the range of the same phase +- 0.05 m (base_height_margin_m),
+  // its x free.
   for (const char* dof : {"pelvis_tx", "pelvis_tz"}) {
     const int d = c.model->dofIndex(dof);
-    double lo = 1e9, hi = -1e9, zlo = 1e9, zhi = -1e9;
+    double lo = 1e9, hi = -1e9, zAll = -1e9;
     for (const ocp::PhaseIterate& g : c.guess.phases)
       for (int k = 0; k < g.states.cols(); ++k) {
         lo = std::min(lo, L.qdot(g.states.col(k))[d]);
         hi = std::max(hi, L.qdot(g.states.col(k))[d]);
-        zlo = std::min(zlo, L.q(g.states.col(k))[d]);
-        zhi = std::max(zhi, L.q(g.states.col(k))[d]);
+        zAll = std::max(zAll, L.q(g.states.col(k))[d]);
       }
-    for (const ocp::Phase& ph : P.phases) {
+    for (size_t i = 0; i < P.phases.size(); ++i) {
+      const ocp::Phase& ph = P.phases[i];
       EXPECT_NEAR(L.qdot(ph.stateBounds.lower)[d], lo - 0.3, 1e-12) << dof;
       EXPECT_NEAR(L.qdot(ph.stateBounds.upper)[d], hi + 0.3, 1e-12) << dof;
+      const Eigen::MatrixXd& X = c.guess.phases[i].states;
+      const double zlo = X.row(d).minCoeff(), zhi = X.row(d).maxCoeff();
       if (std::string(dof) == "pelvis_tz") {
-        EXPECT_NEAR(L.q(ph.stateBounds.lower)[d], zlo - 0.05, 1e-12);
-        EXPECT_NEAR(L.q(ph.stateBounds.upper)[d], zhi + 0.05, 1e-12);
+        EXPECT_NEAR(L.q(ph.stateBounds.lower)[d], zlo - 0.05, 1e-12) << ph.name;
+        EXPECT_NEAR(L.q(ph.stateBounds.upper)[d], zhi + 0.05, 1e-12) << ph.name;
       } else {
-        EXPECT_GT(L.q(ph.stateBounds.upper)[d], zhi + 0.05 + 1e-3) << "x not from the margin";
+        EXPECT_GT(L.q(ph.stateBounds.upper)[d], zAll + 0.05 + 1e-3) << "x not from the margin";
       }
     }
   }
