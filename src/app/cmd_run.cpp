@@ -56,7 +56,8 @@ void printSummary(const experiments::RunResult& r) {
   }
   if (s["stand_in"].is_string())
     std::printf("  reference     %s\n", s["stand_in"].get<std::string>().c_str());
-  if (s.contains("synthesis") && s["synthesis"].is_object()) {
+  const bool synthesis = s.contains("synthesis") && s["synthesis"].is_object();
+  if (synthesis) {
     // A synthesis tracks nothing: its distance and the muscles' limits instead of an RMSE.
     const auto& y = s["synthesis"];
     std::printf("  jump distance %.3f m (p_d, behind %s; parabolic %.3f m); reconstructed %.3f m\n",
@@ -95,8 +96,7 @@ void printSummary(const experiments::RunResult& r) {
     std::printf("  last lift-off CoM velocity (%.2f, %.2f) m/s, angle %.1f deg\n",
                 s["takeoff_com_velocity_mps"][0].get<double>(),
                 s["takeoff_com_velocity_mps"][1].get<double>(), num(s, "takeoff_angle_deg"));
-  if (s.contains("synthesis") && s["synthesis"].is_object() &&
-      s["synthesis"].contains("reconstruction")) {
+  if (synthesis && s["synthesis"].contains("reconstruction")) {
     const auto& rec = s["synthesis"]["reconstruction"];
     if (rec["takeoff_angle_deg"].is_number() && rec["takeoff_com_velocity_mps"].is_array())
       std::printf("  reconstructed (%.2f, %.2f) m/s, angle %.1f deg, %.3f m (%s)\n",

@@ -273,27 +273,27 @@ void applyReconstructionBounds(const ExperimentSpec& spec, const Model& model,
     // (the degeneracy of docs/ocp.md, "Block BFGS on the reconstructions"). So every node of
     // a contact, and of the flights only the very first node; a flight after a lift-off keeps
     // the velocity of the contact's last node (continuity).
+    // A CoM speed (m/s, scale 1) at most `max` at `nodes` of this phase.
+    auto comSpeedAtMost = [&](const std::string& name,
+                              std::shared_ptr<const CentreOfMassVelocity> f, double max,
+                              std::vector<int> nodes) {
+      ocp::PathConstraint pc;
+      pc.name = name;
+      pc.function = std::move(f);
+      pc.lower = Eigen::VectorXd::Constant(1, -ocp::kInf);
+      pc.upper = Eigen::VectorXd::Constant(1, max);
+      pc.scale = Eigen::VectorXd::Constant(1, 1.0);
+      pc.nodes = std::move(nodes);
+      ph.pathConstraints.push_back(pc);
+    };
     const bool flight = out.phases[i].kind == PhaseKind::Flight;
-    if (y.comSpeedMargin_m_per_s >= 0 && (!flight || i == 0)) {
-      ocp::PathConstraint pc;
-      pc.name = "com_speed";
-      if (flight) pc.nodes = {0};
-      pc.function = comSpeed;
-      pc.lower = Eigen::VectorXd::Constant(1, -ocp::kInf);
-      pc.upper = Eigen::VectorXd::Constant(1, comSpeedMax + y.comSpeedMargin_m_per_s);
-      pc.scale = Eigen::VectorXd::Constant(1, 1.0);
-      ph.pathConstraints.push_back(pc);
-    }
-    if (y.takeoffVerticalSpeedMax_m_per_s >= 0 && static_cast<int>(i) == lastContact) {
-      ocp::PathConstraint pc;
-      pc.name = "takeoff_vertical_speed";
-      pc.function = std::make_shared<const CentreOfMassVelocity>(model, 2);
-      pc.lower = Eigen::VectorXd::Constant(1, -ocp::kInf);
-      pc.upper = Eigen::VectorXd::Constant(1, y.takeoffVerticalSpeedMax_m_per_s);
-      pc.scale = Eigen::VectorXd::Constant(1, 1.0);
-      pc.nodes = {-1};  // the lift-off
-      ph.pathConstraints.push_back(pc);
-    }
+    if (y.comSpeedMargin_m_per_s >= 0 && (!flight || i == 0))
+      comSpeedAtMost("com_speed", comSpeed, comSpeedMax + y.comSpeedMargin_m_per_s,
+                     flight ? std::vector<int>{0} : std::vector<int>{});
+    if (y.takeoffVerticalSpeedMax_m_per_s >= 0 && static_cast<int>(i) == lastContact)
+      comSpeedAtMost("takeoff_vertical_speed",
+                     std::make_shared<const CentreOfMassVelocity>(model, 2),
+                     y.takeoffVerticalSpeedMax_m_per_s, {-1});  // at the lift-off
     const double h = guess.phases[i].duration;
     ph.duration.lower = h * y.durationFactor.lower;
     ph.duration.upper = h * y.durationFactor.upper;

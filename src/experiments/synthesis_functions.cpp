@@ -129,11 +129,8 @@ std::unique_ptr<ocp::Workspace> CentreOfMassVelocity::createWorkspace() const {
 }
 
 double CentreOfMassVelocity::velocity(ModelWorkspace& ws) const {
-  double mv = 0;
-  const std::vector<SegmentInfo>& segments = model_.segments();
-  for (size_t i = 0; i < segments.size(); ++i)
-    mv += segments[i].mass_kg * ws.stationVelocity(static_cast<int>(i), segments[i].com_m)[axis_];
-  return mv / totalMass_kg_;
+  // setState realises the velocity stage.
+  return ws.matter().calcSystemMassCenterVelocityInGround(ws.state())[axis_];
 }
 
 void CentreOfMassVelocity::calc(ocp::Workspace& wsBase, const ocp::NodePoint&, ocp::VectorIn x,
