@@ -1,5 +1,6 @@
 #include "experiments/runner.hpp"
 
+#include <exception>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -160,6 +161,18 @@ RunResult runExperiment(const ExperimentSpec& spec, const RunOptions& o) {
   }
   fs::create_directories(staging, ec);
   if (ec) throw InputError(staging.string(), "", "cannot create the folder: " + ec.message());
+  // Bad input found after this point (a missing reconstruction folder, an option Ipopt
+  // rejects) stops the run before any iterate exists: the staging folder made for it goes
+  // too. A resumed run's folder, and one that holds a checkpoint, stay.
+  struct StagingGuard {
+    const fs::path& dir;
+    bool keep;
+    ~StagingGuard() {
+      std::error_code e;
+      if (!keep && std::uncaught_exceptions() > 0 && !fs::exists(dir / "checkpoint.json", e))
+        fs::remove_all(dir, e);
+    }
+  } stagingGuard{staging, o.resume};
 
   // The code that composes and solves: taken now, not after a solve of many minutes during
   // which the checkout may move on.

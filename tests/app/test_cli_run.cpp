@@ -36,6 +36,22 @@ TEST(CliRun, BadOverridesNameTheKeyAndTheSet) {
   }
 }
 
+// Bad input that only the solver sees (an Ipopt option it rejects) is still one message with
+// exit 2, and leaves neither a result nor a staging folder behind; earlier results stay.
+TEST(CliRun, AnOptionIpoptRejectsLeavesNothingBehind) {
+  const fs::path dir = fs::temp_directory_path() / "longjump_cli_run_ipopt" / "flight";
+  fs::remove_all(dir.parent_path());
+  fs::create_directories(dir);
+  std::ofstream(dir / "summary.json") << "earlier";
+  const auto r = runCli(
+      "run flight --quiet --no-figures --set solver.ipopt.no_such_option=1 -o " + dir.string(),
+      true);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("no_such_option"), std::string::npos) << r.output;
+  EXPECT_EQ(fileContents(dir / "summary.json"), "earlier");
+  EXPECT_FALSE(fs::exists(dir.parent_path() / ".flight.partial")) << r.output;
+}
+
 TEST(CliRun, AnUnconvergedRunKeepsTheEarlierResults) {
   const fs::path dir = fs::temp_directory_path() / "longjump_cli_run" / "sprint-contact";
   fs::remove_all(dir.parent_path());
