@@ -183,7 +183,8 @@ class TnlpAdapter : public Ipopt::TNLP {
   std::chrono::steady_clock::time_point start_;
 };
 
-void setOptions(Ipopt::OptionsList& list, const IpoptOptions& o) {
+void setOptions(Ipopt::IpoptApplication& app, const IpoptOptions& o) {
+  Ipopt::OptionsList& list = *app.Options();
   auto rejected = [&](const std::string& k, const std::string& value) {
     const auto it = o.origins.find(k);
     if (it == o.origins.end()) return InputError(o.source, k, "Ipopt rejects " + value);
@@ -194,8 +195,15 @@ void setOptions(Ipopt::OptionsList& list, const IpoptOptions& o) {
     if (!list.SetStringValue(k, v)) throw rejected(k, "\"" + v + "\"");
   for (const auto& [k, v] : o.numbers)
     if (!list.SetNumericValue(k, v)) throw rejected(k, std::to_string(v));
-  for (const auto& [k, v] : o.integers)
-    if (!list.SetIntegerValue(k, v)) throw rejected(k, std::to_string(v));
+  for (const auto& [k, v] : o.integers) {
+    // An integer written for a real option (`barrier_tol_factor = 1000`, as TOML and --set
+    // read it) is that number: Ipopt's SetIntegerValue would reject it.
+    const Ipopt::SmartPtr<const Ipopt::RegisteredOption> registered =
+        app.RegOptions()->GetOption(k);
+    const bool real = Ipopt::IsValid(registered) && registered->Type() == Ipopt::OT_Number;
+    if (!(real ? list.SetNumericValue(k, static_cast<double>(v)) : list.SetIntegerValue(k, v)))
+      throw rejected(k, std::to_string(v));
+  }
 }
 
 }  // namespace
@@ -203,7 +211,7 @@ void setOptions(Ipopt::OptionsList& list, const IpoptOptions& o) {
 NlpResult solveWithIpopt(Nlp& nlp, const IpoptOptions& options) {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   app->RethrowNonIpoptException(true);
-  setOptions(*app->Options(), options);
+  setOptions(*app, options);
   // An empty file name: never read ipopt.opt from the working directory.
   if (app->Initialize("") != Ipopt::Solve_Succeeded)
     throw InputError(options.source, "", "Ipopt initialisation failed");

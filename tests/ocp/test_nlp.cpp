@@ -125,6 +125,20 @@ TEST(IpoptAdapter, RejectedOptionIsAnInputErrorNamingIt) {
   }
 }
 
+TEST(IpoptAdapter, AnIntegerForARealOptionIsThatNumber) {
+  // TOML and --set read "barrier_tol_factor = 1000" as an integer; Ipopt's option is real.
+  SmallNlp nlp(1.0);
+  IpoptOptions o = quietOptions();
+  o.integers["barrier_tol_factor"] = 1000;
+  o.integers["obj_scaling_factor"] = 2;
+  const NlpResult r = solveWithIpopt(nlp, o);
+  EXPECT_EQ(r.status, "Solve_Succeeded");
+  EXPECT_NEAR(r.objective, 2.0, 1e-7);
+  // An integer is still no string.
+  o.integers["hessian_approximation"] = 1;
+  EXPECT_THROW(solveWithIpopt(nlp, o), InputError);
+}
+
 TEST(IpoptAdapter, ConvergedMeansSolvedOrAcceptable) {
   for (SolveStatus s : {SolveStatus::Solved, SolveStatus::SolvedToAcceptableLevel})
     EXPECT_TRUE(isConverged(s)) << toString(s);
