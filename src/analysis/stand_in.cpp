@@ -418,13 +418,49 @@ class Placement {
   bool solveStanceLeg(Eigen::VectorXd& q, const Eigen::Vector3d& target, int p,
                       const Eigen::Vector3d& anchor, const std::vector<int>& legDofs,
                       const Eigen::Vector3d& grf, bool onProsthesis, int floorPoint) {
-    if (!onProsthesis)
-      return solveContact(q, target, p, anchor, legDofs, grf, onProsthesis, floorPoint);
+    if (!onProsthesis) return solveIntactLeg(q, target, p, anchor, legDofs, grf, floorPoint);
     const int knee = legDofs[1];
     const double lower = model_.dofs()[knee].lower;
     q[knee] = std::max(q[knee], lower) + 0.8;
     return solveContact(q, target, p, anchor, legDofs, grf, onProsthesis, floorPoint) &&
            q[knee] >= lower - 1e-9;
+  }
+  /// An intact leg: the least change, with its knee and ankle held at their anatomical limits
+  /// (DofInfo lower/upper) where the least change would pass them. Without this the
+  /// nonamputee's stand-in straightened the take-off knee to -0.24 rad before the lift-off and
+  /// flexed the ankle to 0.69 rad (beyond -0.1 and 0.6), and jumped 0.5 rad in 8 ms where the
+  /// least change switched branch. The leg has one spare unknown (its ankle shares the reach),
+  /// so one coordinate can be held and the reach stays exact; where the held solve fails (a
+  /// foot point held on the floor takes the spare unknown) the least change is kept.
+  bool solveIntactLeg(Eigen::VectorXd& q, const Eigen::Vector3d& target, int p,
+                      const Eigen::Vector3d& anchor, const std::vector<int>& legDofs,
+                      const Eigen::Vector3d& grf, int floorPoint) {
+    const Eigen::VectorXd q0 = q;
+    if (!solveContact(q, target, p, anchor, legDofs, grf, false, floorPoint)) return false;
+    // The coordinate farthest beyond its range (knee or ankle: the hip stays free).
+    int held = -1;
+    double bound = 0, worst = 1e-9;
+    for (std::size_t i = 1; i < legDofs.size(); ++i) {
+      const int d = legDofs[i];
+      const DofInfo& info = model_.dofs()[d];
+      if (info.name.find("adduction") != std::string::npos) continue;
+      const double over = std::max(info.lower - q[d], q[d] - info.upper);
+      if (over > worst) {
+        worst = over;
+        held = d;
+        bound = q[d] < info.lower ? info.lower : info.upper;
+      }
+    }
+    if (held < 0) return true;
+    const Eigen::VectorXd free = q;
+    q = q0;
+    q[held] = bound;
+    std::vector<int> rest;
+    for (int d : legDofs)
+      if (d != held) rest.push_back(d);
+    if (solveContact(q, target, p, anchor, rest, grf, false, floorPoint)) return true;
+    q = free;
+    return true;
   }
   bool solveContact(Eigen::VectorXd& q, const Eigen::Vector3d& target, int p,
                     const Eigen::Vector3d& anchor, const std::vector<int>& legDofs,
@@ -433,6 +469,8 @@ class Placement {
     std::vector<int> unknowns;
     for (int a : ax) unknowns.push_back(translations_[a]);
     for (int d : legDofs) unknowns.push_back(d);
+    if (static_cast<int>(unknowns.size()) < 2 * static_cast<int>(ax.size()) + (floorPoint >= 0))
+      return false;
     const int n = static_cast<int>(unknowns.size());
     const int m = 2 * static_cast<int>(ax.size()) + (floorPoint >= 0 ? 1 : 0);
     auto residual = [&](Eigen::VectorXd& qq) {
@@ -811,6 +849,8 @@ StandInMotion makeStandIn(const StandInSpec& spec, const Model& model, const fs:
       pts.push_back(model.pointIndex("rsp_tip"));
     return pts;
   };
+  // The contact of the last placed step (`warm`), -1 in flight.
+  int warmContact = -1;
   // The template at t placed on the designed CoM (and the contact point on its anchor).
   auto placeOnly = [&](Eigen::VectorXd& q, double t, int c, const Eigen::Vector3d& p,
                        const Eigen::Vector3d& f) {
@@ -822,14 +862,36 @@ StandInMotion makeStandIn(const StandInSpec& spec, const Model& model, const fs:
     std::vector<int> floor;
     for (int fp : footPoints(sc.side))
       if (fp != model.pointIndex(sc.point)) floor.push_back(fp);
-    if (!pl.placeContact(q, p, model.pointIndex(sc.point), sc.anchor, legDofs(model, sc.side, pl),
-                         f, sc.point == "rsp_tip", floor))
+    const std::vector<int> leg = legDofs(model, sc.side, pl);
+    const Eigen::VectorXd start = q;
+    bool placed = pl.placeContact(q, p, model.pointIndex(sc.point), sc.anchor, leg, f,
+                                  sc.point == "rsp_tip", floor);
+    // The least change from the template can switch branch within a stance where the leg nears
+    // full reach: the first nonamputee stand-in's take-off knee went 0.42 -> -0.24 rad within
+    // 1 ms (hip 0.08 -> -0.30), 500 rad/s. A stance leg that would move faster than
+    // kMaxStanceLegStep per step is placed again from the last step's leg, so that it follows
+    // its branch (the template's least change resumes where the branches meet again).
+    constexpr double kMaxStanceLegStep = 0.1;  // rad per 1 ms step: 100 rad/s
+    auto legStep = [&](const Eigen::VectorXd& qq) {
+      double m = 0;
+      for (int d : leg) m = std::max(m, std::abs(qq[d] - warm[d]));
+      return m;
+    };
+    if (placed && warmContact == c && legStep(q) > kMaxStanceLegStep) {
+      Eigen::VectorXd again = start;
+      for (int d : leg) again[d] = warm[d];
+      if (pl.placeContact(again, p, model.pointIndex(sc.point), sc.anchor, leg, f,
+                          sc.point == "rsp_tip", floor) &&
+          legStep(again) < legStep(q))
+        q = again;
+    }
+    if (!placed)
       throw InputError(spec.file, "key",
                        "contact " + std::to_string(c + 1) + " at t = " + formatNumber(t) +
                            " s: the stance leg cannot reach the contact point from the "
                            "designed CoM (left " +
                            formatNumber(pl.lastResidual_) + " m; knee " +
-                           formatNumber(q[legDofs(model, sc.side, pl)[1]] * 180 / M_PI) +
+                           formatNumber(q[leg[1]] * 180 / M_PI) +
                            " deg); change the key poses or the phase times");
   };
   auto place = [&](double t, Eigen::Vector3d& p, Eigen::Vector3d& v, Eigen::Vector3d& f,
@@ -864,6 +926,7 @@ StandInMotion makeStandIn(const StandInSpec& spec, const Model& model, const fs:
       placeOnly(q, t, c, p, f);
     }
     warm = q;
+    warmContact = c;
     return q;
   };
   const int frames = steps / every + 1;

@@ -190,6 +190,33 @@ TEST(StandIn, TheAmputeesLegsStayWithinTheAnatomicalRanges) {
   }
 }
 
+TEST(StandIn, TheNonamputeesStanceLegsStayOnTheirBranchAndTheirKneesInRange) {
+  // The first stand-in straightened the take-off knee to -0.24 rad (range from -0.1) by a
+  // branch switch of the least change: 0.66 rad in one 4 ms frame (165 rad/s).
+  for (Variant v : {Variant::TwoDPlus, Variant::ThreeD}) {
+    const Model& m = model("nonamputee", v);
+    const analysis::StandInMotion& s = built("nonamputee", v).motion;
+    for (const char* name : {"hip_r_flexion", "knee_r", "hip_l_flexion", "knee_l"}) {
+      const int d = m.dofIndex(name);
+      const DofInfo& info = m.dofs()[d];
+      EXPECT_GE(s.q.col(d).minCoeff(), info.lower - 1e-9) << name << " " << toString(v);
+      EXPECT_LE(s.q.col(d).maxCoeff(), info.upper + 1e-9) << name << " " << toString(v);
+    }
+    double fastest = 0;
+    for (Eigen::Index k = 1; k < s.time.size(); ++k) {
+      const int c = contactAt(s, s.time[k]);
+      if (c < 0 || contactAt(s, s.time[k - 1]) != c) continue;
+      const std::string side = s.contacts[c].side == "right" ? "_r" : "_l";
+      for (const std::string& n : {"hip" + side + "_flexion", "knee" + side}) {
+        const int d = m.dofIndex(n);
+        fastest =
+            std::max(fastest, std::abs(s.q(k, d) - s.q(k - 1, d)) / (s.time[k] - s.time[k - 1]));
+      }
+    }
+    EXPECT_LT(fastest, 50.0) << "rad/s, " << toString(v);
+  }
+}
+
 TEST(StandIn, MeetsThePapersTakeoffAngles) {
   // Paper, "Numerical Results": 16.38 deg (without BKA) and 20.25 deg (with BKA).
   for (const auto& [athlete, v] : kAll) {
