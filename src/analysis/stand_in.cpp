@@ -425,11 +425,10 @@ class Placement {
     return solveContact(q, target, p, anchor, legDofs, grf, onProsthesis, floorPoint) &&
            q[knee] >= lower - 1e-9;
   }
-  /// An intact leg: the least change, with its knee and ankle held at their anatomical limits
-  /// (DofInfo lower/upper) where the least change would pass them. Without this the
-  /// nonamputee's stand-in straightened the take-off knee to -0.24 rad before the lift-off and
-  /// flexed the ankle to 0.69 rad (beyond -0.1 and 0.6), and jumped 0.5 rad in 8 ms where the
-  /// least change switched branch. The leg has one spare unknown (its ankle shares the reach),
+  /// An intact leg: the least change, with its knee or ankle held at its anatomical limit
+  /// (DofInfo lower/upper) where the least change would pass it (the first nonamputee stand-in:
+  /// take-off knee -0.24 rad, first contact's ankle 0.61 rad, beyond -0.1 and 0.6; its branch
+  /// switch is makeStandIn's, below). The leg has one spare unknown (its ankle shares the reach),
   /// so one coordinate can be held and the reach stays exact; where the held solve fails (a
   /// foot point held on the floor takes the spare unknown) the least change is kept.
   bool solveIntactLeg(Eigen::VectorXd& q, const Eigen::Vector3d& target, int p,
@@ -469,10 +468,9 @@ class Placement {
     std::vector<int> unknowns;
     for (int a : ax) unknowns.push_back(translations_[a]);
     for (int d : legDofs) unknowns.push_back(d);
-    if (static_cast<int>(unknowns.size()) < 2 * static_cast<int>(ax.size()) + (floorPoint >= 0))
-      return false;
     const int n = static_cast<int>(unknowns.size());
     const int m = 2 * static_cast<int>(ax.size()) + (floorPoint >= 0 ? 1 : 0);
+    if (n < m) return false;  // a held coordinate and a held foot point leave too few unknowns
     auto residual = [&](Eigen::VectorXd& qq) {
       if (onProsthesis) springBalance(qq, p, grf);
       md_.setState(qq, Eigen::VectorXd::Zero(model_.nq()));
