@@ -28,6 +28,16 @@ while [ $# -gt 0 ]; do
   shift
 done
 [ -x build/longjump ] || { echo "make_stand_ins.sh: build/longjump missing (run scripts/setup.sh)" >&2; exit 2; }
+# In place, every file names the code version the tree had at the start: the first outputs
+# would otherwise make the later ones "-dirty" (src/experiments/runner.cpp, codeVersion).
+if [ "$out" = references ]; then
+  if [ -n "$(git status --porcelain --untracked-files=no -- src CMakeLists.txt scripts references subjects data 2>/dev/null)" ]; then
+    echo "make_stand_ins.sh: uncommitted changes in the code or inputs; commit first so that the files name a clean code version (or use --out)" >&2
+    exit 2
+  fi
+  LONGJUMP_CODE_VERSION=$(git describe --always --tags 2>/dev/null || true)
+  export LONGJUMP_CODE_VERSION
+fi
 for athlete in nonamputee amputee; do
   spec=references/longjump-$athlete/stand_in.toml
   dir=$out/longjump-$athlete

@@ -1,5 +1,6 @@
 #include "experiments/runner.hpp"
 
+#include <cstdlib>
 #include <exception>
 #include <fstream>
 #include <iostream>
@@ -135,6 +136,10 @@ void runFigures(const fs::path& root, const fs::path& dir, std::ostream* log) {
 }  // namespace
 
 std::string codeVersion(const fs::path& root) {
+  // A script that writes several generated inputs in a row names the version it checked clean
+  // at its start (scripts/make_stand_ins.sh): its own earlier outputs would otherwise make every
+  // later one "-dirty".
+  if (const char* v = std::getenv("LONGJUMP_CODE_VERSION"); v != nullptr && *v != '\0') return v;
   const std::string git = "git -C " + shellQuote(root.string()) + " ";
   const std::string described = commandOutput(git + "describe --always --tags 2>/dev/null");
   if (described.empty()) return std::string("longjump ") + LONGJUMP_VERSION;

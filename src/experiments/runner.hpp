@@ -44,7 +44,8 @@ struct RunResult {
 /// be sampled; a solve that does not converge returns normally (published false).
 RunResult runExperiment(const ExperimentSpec& spec, const RunOptions& options);
 
-/// `git describe --always --dirty` of the project root, else the build's version.
+/// `git describe --always --dirty` of the project root, else the build's version; the
+/// environment's LONGJUMP_CODE_VERSION where a script set it (after checking the tree clean).
 std::string codeVersion(const std::filesystem::path& projectRoot);
 
 }  // namespace longjump::experiments

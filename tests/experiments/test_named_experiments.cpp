@@ -54,6 +54,19 @@ experiments::RunResult runAfresh(const std::string& name, int threads = 2) {
   return experiments::runExperiment(spec, o);
 }
 
+TEST(CodeVersion, AScriptsVersionStandsForTheTreesState) {
+  // scripts/make_stand_ins.sh names the version it checked clean at its start, so that its own
+  // earlier outputs do not make the later ones "-dirty".
+  ASSERT_EQ(unsetenv("LONGJUMP_CODE_VERSION"), 0);
+  const std::string own = experiments::codeVersion(defaultProjectRoot());
+  EXPECT_FALSE(own.empty());
+  ASSERT_EQ(setenv("LONGJUMP_CODE_VERSION", "abc1234", 1), 0);
+  EXPECT_EQ(experiments::codeVersion(defaultProjectRoot()), "abc1234");
+  ASSERT_EQ(setenv("LONGJUMP_CODE_VERSION", "", 1), 0);
+  EXPECT_EQ(experiments::codeVersion(defaultProjectRoot()), own);  // empty: the tree's own
+  ASSERT_EQ(unsetenv("LONGJUMP_CODE_VERSION"), 0);
+}
+
 TEST(NamedExperiments, FlightSolvedAfreshAgreesWithItsCommittedResult) {
   ASSERT_TRUE(fs::exists(committed("flight") / "summary.json"))
       << "make it with: longjump run flight -o experiments/results/flight";
