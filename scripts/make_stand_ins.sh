@@ -14,6 +14,8 @@
 #
 # --out writes everything below DIR instead (DIR/longjump-nonamputee/...), for a comparison
 # with the committed files (tests/analysis/test_stand_in.cpp does that in C++).
+# In place it needs a tree without uncommitted code or inputs (exit 2 otherwise), and every
+# file names that tree's version.
 set -eu
 cd "$(dirname "$0")/.."
 out=references
@@ -22,7 +24,7 @@ while [ $# -gt 0 ]; do
     --out)
       [ $# -ge 2 ] || { echo "make_stand_ins.sh: --out needs a folder" >&2; exit 2; }
       out="$2"; shift ;;
-    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,19p' "$0"; exit 0 ;;
     *) echo "make_stand_ins.sh: unknown argument $1" >&2; exit 2 ;;
   esac
   shift
