@@ -24,7 +24,7 @@ while [ $# -gt 0 ]; do
     --out)
       [ $# -ge 2 ] || { echo "make_stand_ins.sh: --out needs a folder" >&2; exit 2; }
       out="$2"; shift ;;
-    -h|--help) sed -n '2,19p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
     *) echo "make_stand_ins.sh: unknown argument $1" >&2; exit 2 ;;
   esac
   shift
