@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 #include "common/error.hpp"
 #include "model/model_description.hpp"
@@ -11,7 +12,8 @@
 
 namespace longjump {
 
-ContactPoint ContactPoint::of(const Model& model, const std::string& pointName) {
+ContactPoint ContactPoint::of(const Model& model, const std::string& pointName,
+                              double rollRadius_m) {
   ContactPoint c;
   c.name = pointName;
   c.point = model.pointIndex(pointName);
@@ -20,13 +22,32 @@ ContactPoint ContactPoint::of(const Model& model, const std::string& pointName) 
   // In 2d+ the base moves in the sagittal plane only, so the point's y is fixed already
   // and a y constraint would make G rank deficient.
   c.axes = model.variant() == Variant::ThreeD ? std::vector<int>{0, 1, 2} : std::vector<int>{0, 2};
+  if (!(rollRadius_m >= 0) || !std::isfinite(rollRadius_m))
+    throw InputError(model.name(), pointName,
+                     "a rolling contact's radius must be a finite number >= 0 (m)");
+  const std::string& segment = model.segments()[c.segment].name;
+  if (rollRadius_m > 0 && segment.rfind("foot_", 0) != 0)
+    throw InputError(model.name(), pointName,
+                     "a rolling contact needs a point on a foot (whose z axis is the sole's "
+                     "normal); " +
+                         pointName + " is on " + segment);
+  c.rollRadius_m = rollRadius_m;
+  c.centre = c.local + Eigen::Vector3d(0, 0, rollRadius_m);
   return c;
+}
+
+std::string ContactPoint::label() const {
+  if (!rolls()) return name;
+  std::ostringstream out;
+  out << name << " rolling R = " << rollRadius_m << " m";
+  return out.str();
 }
 
 struct MultibodyDynamics::Scratch {
   SimTK::Vector mobilityForce, udot, v, minvV;
   SimTK::Vector_<SimTK::SpatialVec> A_GB;
   SimTK::Matrix JS;
+  SimTK::Matrix JF;  // a rolling contact's frame Jacobian (6 x n: angular, then linear)
   SimTK::Matrix Minv;
   Eigen::VectorXd force;
   Eigen::MatrixXd G;       // m x n
@@ -115,20 +136,44 @@ void MultibodyDynamics::calcFlightAcceleration(const Eigen::Ref<const Eigen::Vec
   toEigen(s_->udot, qddot);
 }
 
-void MultibodyDynamics::contactGeometry(const ContactPoint& c) {
-  const SimTK::Vec3 station(c.local.x(), c.local.y(), c.local.z());
-  ws_->matter().calcStationJacobian(ws_->state(), ws_->bodyIndex(c.segment), station, s_->JS);
+void MultibodyDynamics::contactRows(const ContactPoint& c, bool withBias) {
+  const auto body = ws_->bodyIndex(c.segment);
+  if (!c.rolls()) {
+    const SimTK::Vec3 station(c.local.x(), c.local.y(), c.local.z());
+    ws_->matter().calcStationJacobian(ws_->state(), body, station, s_->JS);
+    for (int r = 0; r < c.size(); ++r)
+      for (int j = 0; j < nq_; ++j) s_->G(r, j) = s_->JS(c.axes[r], j);
+    if (!withBias) return;
+    const SimTK::Vec3 b = ws_->matter().calcBiasForStationJacobian(ws_->state(), body, station);
+    for (int r = 0; r < c.size(); ++r) s_->bias[r] = b[c.axes[r]];
+    return;
+  }
+  // Rolling: P's material velocity v_C + R e_z x omega, where e_z x omega =
+  // (-omega_y, omega_x, 0); the same combination of the frame's acceleration bias is
+  // P's (d/dt of the constraint at fixed R and e_z: the contact's constraint stays linear
+  // in the velocities, Featherstone 2008, sec. 8.2).
+  const double R = c.rollRadius_m;
+  const SimTK::Vec3 station(c.centre.x(), c.centre.y(), c.centre.z());
+  ws_->matter().calcFrameJacobian(ws_->state(), body, station, s_->JF);
+  auto rolled = [R](int axis, auto angular, auto linear) {
+    if (axis == 0) return linear(0) - R * angular(1);
+    if (axis == 1) return linear(1) + R * angular(0);
+    return linear(2);
+  };
   for (int r = 0; r < c.size(); ++r)
-    for (int j = 0; j < nq_; ++j) s_->G(r, j) = s_->JS(c.axes[r], j);
+    for (int j = 0; j < nq_; ++j)
+      s_->G(r, j) = rolled(
+          c.axes[r], [&](int k) { return s_->JF(k, j); }, [&](int k) { return s_->JF(3 + k, j); });
+  if (!withBias) return;
+  const SimTK::SpatialVec b = ws_->matter().calcBiasForFrameJacobian(ws_->state(), body, station);
+  for (int r = 0; r < c.size(); ++r)
+    s_->bias[r] = rolled(
+        c.axes[r], [&](int k) { return b[0][k]; }, [&](int k) { return b[1][k]; });
 }
 
-void MultibodyDynamics::contactJacobian(const ContactPoint& c) {
-  contactGeometry(c);
-  const SimTK::Vec3 station(c.local.x(), c.local.y(), c.local.z());
-  const SimTK::Vec3 b =
-      ws_->matter().calcBiasForStationJacobian(ws_->state(), ws_->bodyIndex(c.segment), station);
-  for (int r = 0; r < c.size(); ++r) s_->bias[r] = b[c.axes[r]];
-}
+void MultibodyDynamics::contactGeometry(const ContactPoint& c) { contactRows(c, false); }
+
+void MultibodyDynamics::contactJacobian(const ContactPoint& c) { contactRows(c, true); }
 
 void MultibodyDynamics::minvGTranspose(int m) {
   for (int r = 0; r < m; ++r) {
@@ -360,16 +405,23 @@ Eigen::MatrixXd MultibodyDynamics::calcMassMatrix(const Eigen::Ref<const Eigen::
 Eigen::Vector3d MultibodyDynamics::pointPosition(int point) { return ws_->pointPosition(point); }
 Eigen::Vector3d MultibodyDynamics::pointVelocity(int point) { return ws_->pointVelocity(point); }
 
+Eigen::Vector3d MultibodyDynamics::contactPosition(const ContactPoint& c) {
+  if (!c.rolls()) return ws_->stationPosition(c.segment, c.local);
+  return ws_->stationPosition(c.segment, c.centre) - Eigen::Vector3d(0, 0, c.rollRadius_m);
+}
+
 Eigen::VectorXd MultibodyDynamics::calcContactPositionResidual(const ContactPoint& c,
                                                                const Eigen::Vector3d& anchor) {
-  Eigen::Vector3d p = ws_->stationPosition(c.segment, c.local) - anchor;
+  Eigen::Vector3d p = contactPosition(c) - anchor;
   Eigen::VectorXd out(c.size());
   for (int r = 0; r < c.size(); ++r) out[r] = p[c.axes[r]];
   return out;
 }
 
 Eigen::VectorXd MultibodyDynamics::calcContactVelocityResidual(const ContactPoint& c) {
-  Eigen::Vector3d v = ws_->stationVelocity(c.segment, c.local);
+  Eigen::Vector3d v = ws_->stationVelocity(c.segment, c.centre);
+  if (c.rolls())
+    v += c.rollRadius_m * Eigen::Vector3d::UnitZ().cross(ws_->segmentAngularVelocity(c.segment));
   Eigen::VectorXd out(c.size());
   for (int r = 0; r < c.size(); ++r) out[r] = v[c.axes[r]];
   return out;

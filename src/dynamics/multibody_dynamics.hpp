@@ -20,18 +20,34 @@ namespace longjump {
 
 class ModelWorkspace;
 
-/// A single rigid, non-sliding point contact with the ground: the named point's world
-/// coordinates along `axes` are held fixed (x, z in 2d+; x, y, z in 3d).
+/// A single rigid, non-sliding contact with the ground along `axes` (x, z in 2d+; x, y, z
+/// in 3d), of one of two shapes:
+///  - a point (rollRadius_m = 0): the named point's world coordinates are held fixed;
+///  - a rolling forefoot (rollRadius_m = R > 0): a sphere of radius R whose centre sits R
+///    along the segment's z axis (the sole's normal) above the named point rolls on the
+///    ground without slipping. The ground touches it at its lowest point P = C - R e_z, so
+///    the contact is the named point while the sole is level and moves forward along an arc
+///    as the heel rises: the roll-over of the forefoot and toes that the rigid foot has no
+///    joint for (docs/ocp.md, "A rolling forefoot"). The constraint holds P's material
+///    velocity at zero, v_C + R e_z x omega = 0: its rows are G = J_C + R [e_z]x J_omega.
 struct ContactPoint {
   std::string name;  ///< point name, e.g. "toe_r", "rsp_tip"
   int point = -1;    ///< Model::pointIndex
   int segment = -1;
-  Eigen::Vector3d local = Eigen::Vector3d::Zero();  ///< in the segment frame
-  std::vector<int> axes;  ///< constrained world directions (0 = x, 1 = y, 2 = z)
+  Eigen::Vector3d local = Eigen::Vector3d::Zero();  ///< the point, in the segment frame
+  std::vector<int> axes;    ///< constrained world directions (0 = x, 1 = y, 2 = z)
+  double rollRadius_m = 0;  ///< 0: a point contact; > 0: the rolling sphere's radius
+  /// The rolling sphere's centre in the segment frame (= local for a point contact).
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
 
-  /// The contact of a named point with the directions the model's variant constrains.
-  static ContactPoint of(const Model& model, const std::string& pointName);
+  /// The contact of a named point with the directions the model's variant constrains; a
+  /// rollRadius > 0 makes it a rolling forefoot (only on a foot segment, whose z axis is the
+  /// sole's normal: InputError otherwise, or for a negative radius).
+  static ContactPoint of(const Model& model, const std::string& pointName, double rollRadius_m = 0);
   int size() const { return static_cast<int>(axes.size()); }
+  bool rolls() const { return rollRadius_m > 0; }
+  /// "toe_r", or "toe_r rolling R = 0.1 m": for messages and summaries.
+  std::string label() const;
 };
 
 /// A load on one segment in world coordinates: a force applied at a world point (e.g. a
@@ -142,7 +158,11 @@ class MultibodyDynamics {
                 const Eigen::Ref<const Eigen::VectorXd>& qdot);
   Eigen::Vector3d pointPosition(int point);
   Eigen::Vector3d pointVelocity(int point);
-  /// Contact invariants: g_pos = point position - anchor, g_vel = G qdot (along the axes).
+  /// Where the ground touches the contact: the point, or the rolling sphere's lowest point
+  /// (world, m; needs positions).
+  Eigen::Vector3d contactPosition(const ContactPoint& c);
+  /// Contact invariants: g_pos = contact position - anchor, g_vel = G qdot (along the axes).
+  /// A rolling contact's g_pos moves along x (and y) as it rolls: only its z is an invariant.
   Eigen::VectorXd calcContactPositionResidual(const ContactPoint& c, const Eigen::Vector3d& anchor);
   Eigen::VectorXd calcContactVelocityResidual(const ContactPoint& c);
   Eigen::Vector3d centerOfMass();
@@ -161,8 +181,10 @@ class MultibodyDynamics {
   /// Realizes to Dynamics so that gravity and velocity-dependent terms are cached.
   void realizeDynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
                        const Eigen::Ref<const Eigen::VectorXd>& qdot);
-  /// The point's Jacobian rows along the contact axes into the scratch G (m x nq); needs
-  /// positions only.
+  /// The contact's Jacobian rows along its axes into the scratch G (m x nq); needs
+  /// positions only. `withBias`: also the bias Gdot qdot (needs velocities).
+  void contactRows(const ContactPoint& c, bool withBias);
+  /// contactRows without the bias.
   void contactGeometry(const ContactPoint& c);
   /// G and the bias Gdot qdot (m) into the scratch; needs velocities.
   void contactJacobian(const ContactPoint& c);

@@ -259,6 +259,15 @@ ExperimentPhase readPhase(const TomlTable& t, const PhaseDefaults& defaults,
       t.fail("point", "missing (required): the contact point of a " + kind + " phase");
     p.point = nonEmptyString(t, "point");
   }
+  if (t.has("roll_radius_m")) {
+    if (p.kind != PhaseKind::Contact)
+      t.fail("roll_radius_m",
+             p.kind == PhaseKind::Touchdown
+                 ? "give roll_radius_m on the contact phase: the touchdown before it rolls alike"
+                 : "a flight phase has no contact to roll");
+    p.rollRadius_m =
+        t.numberInRange("roll_radius_m", 0, 0.5, "a radius in [0, 0.5] m (0: a point contact)");
+  }
   if (p.kind == PhaseKind::Touchdown) {
     // An instant: nothing to discretise, no duration. Its fields keep their C++ defaults.
     for (const char* key : {"intervals", "duration_s", "duration_factor"})
@@ -715,6 +724,7 @@ toml::table experimentTable(const ExperimentSpec& spec) {
   for (const auto& p : spec.phases) {
     toml::table t{{"kind", toString(p.kind)}, {"name", p.name}};
     if (!p.point.empty()) t.insert("point", p.point);
+    if (p.rollRadius_m > 0) t.insert("roll_radius_m", p.rollRadius_m);
     if (p.kind != PhaseKind::Touchdown) {
       t.insert("intervals", static_cast<int64_t>(p.intervals));
       if (p.duration_s)
@@ -888,9 +898,22 @@ void checkAgainstModel(const ExperimentSpec& spec, const Model& model) {
   if (subject != model.subject().name)
     fail("subject", "the experiment names subject " + inQuotes(spec.subject) +
                         " but the model is " + model.name());
-  for (size_t i = 0; i < spec.phases.size(); ++i)
-    if (!spec.phases[i].point.empty())
-      checkPoint("phases." + std::to_string(i + 1) + ".point", spec.phases[i].point);
+  for (size_t i = 0; i < spec.phases.size(); ++i) {
+    const ExperimentPhase& p = spec.phases[i];
+    if (p.point.empty()) continue;
+    checkPoint("phases." + std::to_string(i + 1) + ".point", p.point);
+    if (p.rollRadius_m <= 0) continue;
+    const std::string key = "phases." + std::to_string(i + 1) + ".roll_radius_m";
+    const std::string& segment = model.points()[model.pointIndex(p.point)].segment;
+    if (segment.rfind("foot_", 0) != 0)
+      fail(key, "a rolling contact needs a point on a foot (whose z axis is the sole's normal); " +
+                    p.point + " is on " + segment);
+    // The composer's start-in-contact constraints hold a point at rest, not a rolling sphere.
+    if (i == 0 || spec.phases[i - 1].kind != PhaseKind::Touchdown)
+      fail(key,
+           "a rolling contact must follow a touchdown (a sequence that starts in a rolling "
+           "contact is not supported)");
+  }
   for (const auto& point : spec.constraints.aboveGround)
     checkPoint("constraints.above_ground", point);
   if (spec.kind == "synthesis") {

@@ -38,6 +38,9 @@ struct ExperimentPhase {
   std::string name;  ///< unique; default "<kind><k>" (flight1, touchdown1, contact1, ...)
   PhaseKind kind = PhaseKind::Flight;
   std::string point;  ///< the contact point of a touchdown or contact ("" in flight)
+  /// Contact phases: 0 = a point contact; > 0 = a rolling forefoot of this radius on the
+  /// point (ContactPoint; the touchdown before the contact rolls alike). Key roll_radius_m.
+  double rollRadius_m = 0;
   int intervals = 6;  ///< shooting intervals (flight, contact), 1..200
   /// Duration bounds in s. When absent, the runner takes the reference's duration of this
   /// phase (from its contact events) times durationFactor.

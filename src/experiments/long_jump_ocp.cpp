@@ -43,6 +43,7 @@ std::vector<ComposedPhase> ocpPhases(const ExperimentSpec& spec) {
     c.name = ph.name;
     c.kind = ph.kind;
     c.point = ph.point;
+    c.rollRadius_m = ph.rollRadius_m;
     c.specIndex = static_cast<int>(i);
     c.touchdownPoint = pendingTouchdown;
     pendingTouchdown.clear();
@@ -283,10 +284,10 @@ LongJumpOcp composeLongJumpOcp(const ExperimentSpec& spec, const Model& model,
     ComposedPhase& c = out.phases[i];
     const ExperimentPhase& ps = spec.phases[c.specIndex];
     const bool contact = c.kind == PhaseKind::Contact;
-    c.dynamics =
-        contact ? std::make_shared<const LongJumpPhaseDynamics>(
-                      model, c.point, LongJumpPhaseDynamics::Differences::Forward, estimateSpring)
-                : flight;
+    c.dynamics = contact ? std::make_shared<const LongJumpPhaseDynamics>(
+                               model, c.point, LongJumpPhaseDynamics::Differences::Forward,
+                               estimateSpring, c.rollRadius_m)
+                         : flight;
     ocp::Phase ph;
     ph.name = c.name;
     ph.dynamics = c.dynamics;
@@ -323,6 +324,7 @@ LongJumpOcp composeLongJumpOcp(const ExperimentSpec& spec, const Model& model,
 
     // The touchdown that ends this phase (into the next one), if any.
     const std::string endTouchdown = i + 1 < np ? out.phases[i + 1].touchdownPoint : "";
+    const double endRoll = i + 1 < np ? out.phases[i + 1].rollRadius_m : 0.0;
     std::vector<std::string> endPoints;
     if (!endTouchdown.empty()) endPoints.push_back(endTouchdown);
     const bool landing = synthesis && i + 1 == np;
@@ -370,14 +372,15 @@ LongJumpOcp composeLongJumpOcp(const ExperimentSpec& spec, const Model& model,
         (spec.constraints.touchdownHeight || spec.constraints.touchdownVelocity)) {
       std::vector<PointComponent> comps;
       std::vector<double> lo, hi, sc;
+      // A rolling forefoot touches down with its sphere's lowest point.
       if (spec.constraints.touchdownHeight) {
-        comps.push_back({endTouchdown, false, 2});
+        comps.push_back({endTouchdown, false, 2, endRoll});
         lo.push_back(0);
         hi.push_back(0);
         sc.push_back(0.1);
       }
       if (spec.constraints.touchdownVelocity) {
-        comps.push_back({endTouchdown, true, 2});
+        comps.push_back({endTouchdown, true, 2, endRoll});
         lo.push_back(-ocp::kInf);
         hi.push_back(0);
         sc.push_back(1.0);
@@ -455,10 +458,11 @@ LongJumpOcp composeLongJumpOcp(const ExperimentSpec& spec, const Model& model,
         ocp::PathConstraint pc;
         pc.name = "takeoff_behind_board";
         pc.function = std::make_shared<const PointKinematics>(
-            model, std::vector<PointComponent>{{c.point, false, 0}});
+            model, std::vector<PointComponent>{{c.point, false, 0, c.rollRadius_m}});
         pc.lower = Eigen::VectorXd::Constant(1, -ocp::kInf);
         pc.upper = Eigen::VectorXd::Constant(1, spec.constraints.boardX_m);
-        pc.nodes = {0};
+        // A pinned point stays where it touched down; a rolling one moves: every node.
+        if (c.rollRadius_m == 0) pc.nodes = {0};
         ph.pathConstraints.push_back(pc);
       }
     }
@@ -501,7 +505,8 @@ LongJumpOcp composeLongJumpOcp(const ExperimentSpec& spec, const Model& model,
     ocp::Transition t;
     const std::string& td = out.phases[i + 1].touchdownPoint;
     t.name = td.empty() ? "liftoff" : "touchdown_" + td;
-    if (!td.empty()) t.map = std::make_shared<const TouchdownImpactMap>(model, td);
+    if (!td.empty())
+      t.map = std::make_shared<const TouchdownImpactMap>(model, td, out.phases[i + 1].rollRadius_m);
     P.transitions.push_back(t);
   }
   return out;
@@ -539,7 +544,8 @@ ocp::Iterate guessFromReference(const LongJumpOcp& ocp, const ReferenceMotion& r
         const int point = model.pointIndex(c.point);
         load.segment = model.segmentIndex(model.points()[point].segment);
         dyn.setState(ref.spline.value(t), ref.spline.derivative(t));
-        load.point = dyn.pointPosition(point);
+        // The point, or where a rolling forefoot touches the ground.
+        load.point = dyn.contactPosition(*c.dynamics->contact());
         const char* names[] = {"force_x", "force_y", "force_z"};
         for (int a = 0; a < 3; ++a)
           if (m.hasColumn(names[a])) load.force[a] = interpolateLinear(mt, m.column(names[a]), t);

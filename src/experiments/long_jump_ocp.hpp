@@ -24,9 +24,10 @@ namespace longjump::experiments {
 struct ComposedPhase {
   std::string name;  ///< the experiment's phase name
   PhaseKind kind = PhaseKind::Flight;
-  std::string point;      ///< contact point ("" in flight)
-  int specIndex = 0;      ///< index into ExperimentSpec::phases
-  double refStart_s = 0;  ///< the reference's phase boundaries (events)
+  std::string point;        ///< contact point ("" in flight)
+  double rollRadius_m = 0;  ///< > 0: a rolling forefoot on the point (its touchdown too)
+  int specIndex = 0;        ///< index into ExperimentSpec::phases
+  double refStart_s = 0;    ///< the reference's phase boundaries (events)
   double refEnd_s = 0;
   int contactIndex = -1;  ///< index into ReferenceMotion::contacts (contact phases)
   /// The touchdown into this phase ("" when continuity: lift-off, or the first phase).

@@ -160,7 +160,7 @@ FrictionCone::FrictionCone(std::shared_ptr<const LongJumpPhaseDynamics> contact,
 
 std::string PointComponent::name() const {
   static const char* const axisName[] = {"x", "y", "z"};
-  return point + (velocity ? "_v" : "_") + axisName[axis];
+  return point + (rollRadius_m > 0 ? "_rolling" : "") + (velocity ? "_v" : "_") + axisName[axis];
 }
 
 ModelWorkspace& kinematicsWorkspace(ocp::Workspace& ws) {
@@ -173,7 +173,11 @@ PointKinematics::PointKinematics(const Model& model, std::vector<PointComponent>
     : model_(model), layout_(model), components_(std::move(components)) {
   for (const PointComponent& c : components_) {
     LONGJUMP_ASSERT(c.axis >= 0 && c.axis < 3, "point component axis");
-    pointIndex_.push_back(model_.pointIndex(c.point));
+    LONGJUMP_ASSERT(c.rollRadius_m >= 0 && !(c.rollRadius_m > 0 && c.velocity && c.axis != 2),
+                    "a rolling contact's point kinematics: its position or vertical velocity");
+    const int point = model_.pointIndex(c.point);
+    segment_.push_back(model_.segmentIndex(model_.points()[point].segment));
+    station_.push_back(model_.points()[point].position_m + Eigen::Vector3d(0, 0, c.rollRadius_m));
   }
 }
 
@@ -193,8 +197,11 @@ void PointKinematics::calc(ocp::Workspace& wsBase, const ocp::NodePoint&, ocp::V
   ws.setState(layout_.q(x), layout_.qdot(x));
   for (size_t i = 0; i < components_.size(); ++i) {
     const PointComponent& c = components_[i];
-    out[i] = c.velocity ? ws.pointVelocity(pointIndex_[i])[c.axis]
-                        : ws.pointPosition(pointIndex_[i])[c.axis];
+    // The lowest point of a rolling sphere is R below its centre; v_C,z is its vertical
+    // velocity (the sphere's rotation moves it horizontally only).
+    out[i] = c.velocity ? ws.stationVelocity(segment_[i], station_[i])[c.axis]
+                        : ws.stationPosition(segment_[i], station_[i])[c.axis] -
+                              (c.axis == 2 ? c.rollRadius_m : 0.0);
   }
 }
 
@@ -210,10 +217,10 @@ bool PointKinematics::calcJacobian(ocp::Workspace& wsBase, const ocp::NodePoint&
   for (size_t i = 0; i < components_.size(); ++i) {
     const PointComponent& c = components_[i];
     // Every mobilizer has qdot = u (model/workspace.hpp), so dp/dq = dv/dqdot = J.
-    const Eigen::MatrixXd J = ws.pointJacobian(pointIndex_[i]);
+    const Eigen::MatrixXd J = ws.stationJacobian(segment_[i], station_[i]);
     if (c.velocity) {
       gx.block(i, layout_.qdotOffset(), 1, n) = J.row(c.axis);
-      base[i] = ws.pointVelocity(pointIndex_[i])[c.axis];
+      base[i] = ws.stationVelocity(segment_[i], station_[i])[c.axis];
       anyVelocity = true;
     } else {
       gx.block(i, layout_.qOffset(), 1, n) = J.row(c.axis);
@@ -229,7 +236,8 @@ bool PointKinematics::calcJacobian(ocp::Workspace& wsBase, const ocp::NodePoint&
     for (size_t i = 0; i < components_.size(); ++i) {
       const PointComponent& c = components_[i];
       if (!c.velocity) continue;
-      gx(i, layout_.qOffset() + j) = (ws.pointVelocity(pointIndex_[i])[c.axis] - base[i]) / h;
+      gx(i, layout_.qOffset() + j) =
+          (ws.stationVelocity(segment_[i], station_[i])[c.axis] - base[i]) / h;
     }
     qp[j] = q[j];
   }

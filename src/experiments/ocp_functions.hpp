@@ -138,8 +138,12 @@ ModelWorkspace& kinematicsWorkspace(ocp::Workspace& ws);
 struct PointComponent {
   std::string point;
   bool velocity = false;
-  int axis = 2;              ///< 0 = x, 1 = y, 2 = z
-  std::string name() const;  ///< "toe_r_z", "toe_r_vz"
+  int axis = 2;  ///< 0 = x, 1 = y, 2 = z
+  /// > 0: not the point but the lowest point of the rolling forefoot of this radius on it
+  /// (ContactPoint): position C - R e_z with C = point + R z_segment; of its velocities only
+  /// the vertical one (v_C,z), which is all a touchdown asks.
+  double rollRadius_m = 0;
+  std::string name() const;  ///< "toe_r_z", "toe_r_vz", "toe_r_rolling_z"
 };
 
 class PointKinematics final : public ocp::NodeFunction {
@@ -160,7 +164,8 @@ class PointKinematics final : public ocp::NodeFunction {
   Model model_;
   StateLayout layout_;
   std::vector<PointComponent> components_;
-  std::vector<int> pointIndex_;
+  std::vector<int> segment_;
+  std::vector<Eigen::Vector3d> station_;  // the point, or the rolling sphere's centre
 };
 
 }  // namespace longjump

@@ -30,12 +30,13 @@ PhaseWorkspace& phaseWorkspace(ocp::Workspace& ws) {
 }  // namespace
 
 LongJumpPhaseDynamics::LongJumpPhaseDynamics(Model model, std::optional<std::string> point,
-                                             Differences differences, bool springParameters)
+                                             Differences differences, bool springParameters,
+                                             double rollRadius_m)
     : model_(std::move(model)),
       layout_(model_),
       differences_(differences),
       springParameters_(springParameters) {
-  if (point) contact_ = ContactPoint::of(model_, *point);
+  if (point) contact_ = ContactPoint::of(model_, *point, rollRadius_m);
   if (springParameters_ && !model_.passiveAnkle())
     throw InputError(model_.name(), "parameters",
                      "the RSP's spring parameters need a model with a prosthesis");
@@ -175,8 +176,10 @@ struct ImpactWorkspace final : ocp::Workspace {
 };
 }  // namespace
 
-TouchdownImpactMap::TouchdownImpactMap(Model model, const std::string& point)
-    : model_(std::move(model)), contact_(ContactPoint::of(model_, point)), layout_(model_) {}
+TouchdownImpactMap::TouchdownImpactMap(Model model, const std::string& point, double rollRadius_m)
+    : model_(std::move(model)),
+      contact_(ContactPoint::of(model_, point, rollRadius_m)),
+      layout_(model_) {}
 
 std::unique_ptr<ocp::Workspace> TouchdownImpactMap::createWorkspace() const {
   return std::make_unique<ImpactWorkspace>(model_);

@@ -22,10 +22,11 @@ class LongJumpPhaseDynamics final : public ocp::PhaseDynamics {
   /// Flight if `contactPoint` is empty, else single contact of that named point. With
   /// `springParameters` (a model with an RSP only) the RSP ankle's stiffness k, damping d and
   /// rest angle theta0 (paper eq. springDamper) are the phase's three parameters, with exact
-  /// columns in fp; otherwise the model's values are fixed and there are none.
+  /// columns in fp; otherwise the model's values are fixed and there are none. A
+  /// `rollRadius_m` > 0 makes the contact a rolling forefoot on the point (ContactPoint).
   LongJumpPhaseDynamics(Model model, std::optional<std::string> contactPoint,
                         Differences differences = Differences::Forward,
-                        bool springParameters = false);
+                        bool springParameters = false, double rollRadius_m = 0);
 
   /// The names of the spring parameters, in order: k (N m/rad), d (N m s/rad), theta0 (rad).
   static std::vector<std::string> springParameterNames();
@@ -72,11 +73,12 @@ class LongJumpPhaseDynamics final : public ocp::PhaseDynamics {
                              Eigen::Ref<Eigen::MatrixXd> dqddot, Eigen::MatrixXd* dlambda) const;
 };
 
-/// Touchdown of a named point: q unchanged, qdot through the inelastic impact map
-/// (paper eq. modelingDiscontinuity), tau unchanged.
+/// Touchdown of a named point (or of a rolling forefoot on it, rollRadius_m > 0): q
+/// unchanged, qdot through the inelastic impact map (paper eq. modelingDiscontinuity), tau
+/// unchanged.
 class TouchdownImpactMap final : public ocp::TransitionMap {
  public:
-  TouchdownImpactMap(Model model, const std::string& point);
+  TouchdownImpactMap(Model model, const std::string& point, double rollRadius_m = 0);
   int numStatesIn() const override { return layout_.nx(); }
   int numStatesOut() const override { return layout_.nx(); }
   std::unique_ptr<ocp::Workspace> createWorkspace() const override;

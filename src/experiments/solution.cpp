@@ -364,7 +364,7 @@ nlohmann::json summarizeSolution(const LongJumpOcp& ocp, const ocp::Iterate& sol
     Eigen::Vector3d touchdownImpulse = Eigen::Vector3d::Zero();
     if (!c.touchdownPoint.empty() && i > 0) {
       MultibodyDynamics md(model);
-      const ContactPoint cp = ContactPoint::of(model, c.touchdownPoint);
+      const ContactPoint cp = ContactPoint::of(model, c.touchdownPoint, c.rollRadius_m);
       const Eigen::VectorXd xm = sol.phases[i - 1].states.col(sol.phases[i - 1].states.cols() - 1);
       Eigen::VectorXd after(model.nq()), imp(cp.size());
       md.applyImpactMap(cp, L.q(xm), L.qdot(xm), after, imp);
@@ -388,6 +388,31 @@ nlohmann::json summarizeSolution(const LongJumpOcp& ocp, const ocp::Iterate& sol
                {"com_velocity_start_mps", vec2(ss.front()->comVelocity)},
                {"com_velocity_end_mps", vec2(ss.back()->comVelocity)}};
     cj["side"] = sideOfPoint(model, c.point);
+    // How far the load travels forward, from the first to the last sample that carries over
+    // 20 % of the peak (the plates' centre of pressure is noise below that): 0 on a point,
+    // the roll on a rolling forefoot.
+    auto loadedTravel = [](const Eigen::VectorXd& force, const Eigen::VectorXd& x) {
+      const double threshold = 0.2 * force.maxCoeff();
+      int first = -1, last = -1;
+      for (int k = 0; k < force.size(); ++k)
+        if (force[k] > threshold) {
+          if (first < 0) first = k;
+          last = k;
+        }
+      return first < 0 ? 0.0 : x[last] - x[first];
+    };
+    const double roll = ocp.phases[i].rollRadius_m;
+    if (roll > 0) {
+      MultibodyDynamics md(model);
+      const ContactPoint cp = ContactPoint::of(model, c.point, roll);
+      Eigen::VectorXd px(n);
+      for (int k = 0; k < n; ++k) {
+        md.setState(L.q(ss[k]->x), L.qdot(ss[k]->x));
+        px[k] = md.contactPosition(cp).x();
+      }
+      cj["roll_radius_m"] = roll;
+      cj["contact_travel_m"] = loadedTravel(fz, px);
+    }
     if (c.point == "rsp_tip" && model.passiveAnkle()) {
       // Blade compression: the stump end (the prosthesis' proximal segment origin) to the tip,
       // at the peak load against the unloaded reference posture.
@@ -421,6 +446,8 @@ nlohmann::json summarizeSolution(const LongJumpOcp& ocp, const ocp::Iterate& sol
                         {"rmse_vertical_pct_bw", 100 * az.rmse / weight},
                         {"rmse_horizontal_N", ax.rmse},
                         {"rmse_horizontal_pct_bw", 100 * ax.rmse / weight}};
+      if (roll > 0 && m.hasColumn("cop_x"))
+        cj["measured"]["cop_travel_m"] = loadedTravel(mz, m.column("cop_x"));
     }
     contacts.push_back(cj);
     contactTimes.push_back(contactTime);

@@ -188,6 +188,11 @@ Eigen::Matrix3d ModelWorkspace::segmentRotation(int segment) const {
   return out;
 }
 
+Eigen::Vector3d ModelWorkspace::segmentAngularVelocity(int segment) const {
+  const SimTK::Vec3& w = mobilizedBody(segment).getBodyAngularVelocity(state_);
+  return Eigen::Vector3d(w[0], w[1], w[2]);
+}
+
 Eigen::Vector3d ModelWorkspace::segmentOrigin(int segment) const {
   SimTK::Vec3 p = mobilizedBody(segment).getBodyOriginLocation(state_);
   return Eigen::Vector3d(p[0], p[1], p[2]);

@@ -54,6 +54,8 @@ class ModelWorkspace {
   Eigen::MatrixXd pointJacobian(int point) const;
   /// Segment frame in world: rotation R_GB (columns = segment axes) and origin.
   Eigen::Matrix3d segmentRotation(int segment) const;
+  /// The segment's angular velocity in ground (rad/s; needs velocities).
+  Eigen::Vector3d segmentAngularVelocity(int segment) const;
   Eigen::Vector3d segmentOrigin(int segment) const;
 
   // Direct access for the dynamics layer.

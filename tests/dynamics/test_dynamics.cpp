@@ -390,3 +390,98 @@ TEST(ContactInvariants, VanishAfterTouchdownAndMeasureTheDrift) {
   EXPECT_NEAR(g[0], 0.1, 1e-15);
   EXPECT_NEAR(g[1], -0.2, 1e-15);
 }
+
+// --- the rolling forefoot (ContactPoint with rollRadius_m > 0) ------------------------------
+
+namespace {
+class RollingForefoot : public EveryModel {
+ protected:
+  // Each model's intact forefoot: the amputee's left, the nonamputee's right.
+  ContactPoint rolling(double R = 0.1) const {
+    return ContactPoint::of(m(), GetParam().subject == "amputee" ? "toe_l" : "toe_r", R);
+  }
+};
+}  // namespace
+
+TEST_P(RollingForefoot, TheSphereRollsWithoutSlipAndTheForceActsAtItsLowestPoint) {
+  MultibodyDynamics dyn(m());
+  const ContactPoint c = rolling();
+  std::mt19937 rng(11);
+  Eigen::VectorXd q = randomQ(m(), rng), qd = randomVector(m().nq(), 1.0, rng);
+  Eigen::VectorXd tau = randomVector(m().numActuated(), 100.0, rng), qdd(m().nq()),
+                  lambda(c.size());
+  dyn.calcContactAcceleration(c, q, qd, tau, qdd, lambda);
+  ModelWorkspace& ws = dyn.workspace();
+  // Hand-derived rolling kinematics of a sphere on a plane: the centre's height does not
+  // accelerate, and the lowest point's material velocity v_C + R e_z x omega stays zero.
+  auto rollVelocity = [&] {
+    return Eigen::Vector3d(
+        ws.stationVelocity(c.segment, c.centre) +
+        c.rollRadius_m * Eigen::Vector3d::UnitZ().cross(ws.segmentAngularVelocity(c.segment)));
+  };
+  const Eigen::Vector3d a = timeDerivative(dyn, q, qd, qdd, rollVelocity);
+  for (int axis : c.axes) EXPECT_NEAR(a[axis], 0, 1e-5) << "axis " << axis;
+  // The centre sits R above the point while the sole is level.
+  dyn.setState(m().referenceQ(), Eigen::VectorXd::Zero(m().nq()));
+  const Eigen::Vector3d level = dyn.contactPosition(c);
+  EXPECT_LT((level - dyn.pointPosition(c.point)).norm(), 1e-12);
+  // Newton and Euler for the whole body: the ground's force acts at P = C - R e_z, so the
+  // rate of the angular momentum about the CoM is (P - com) x F (about y in 2d+).
+  dyn.setState(q, qd);
+  const Eigen::Vector3d P = dyn.contactPosition(c), com = dyn.centerOfMass();
+  Eigen::Vector3d F = Eigen::Vector3d::Zero();
+  for (int r = 0; r < c.size(); ++r) F[c.axes[r]] = lambda[r];
+  const double mass = m().totalMass();
+  const Eigen::Vector3d acom =
+      timeDerivative(dyn, q, qd, qdd, [&] { return dyn.centerOfMassVelocity(); });
+  const Eigen::Vector3d newton = F + mass * Eigen::Vector3d(0, 0, -g) - mass * acom;
+  for (int axis : c.axes) EXPECT_NEAR(newton[axis], 0, 1e-4 * mass) << "axis " << axis;
+  const Eigen::Vector3d dH =
+      timeDerivative(dyn, q, qd, qdd, [&] { return dyn.angularMomentumAboutCenterOfMass(); });
+  const Eigen::Vector3d euler = dH - (P - com).cross(F);
+  // The same force at the point itself (no rolling) would leave R x F_x about y unexplained.
+  ASSERT_GT(std::abs(c.rollRadius_m * F.x()), 1.0);
+  if (GetParam().variant == Variant::ThreeD)
+    EXPECT_LT(euler.norm(), 1e-4 * (1 + dH.norm()));
+  else
+    EXPECT_NEAR(euler.y(), 0, 1e-4 * (1 + std::abs(dH.y())));
+}
+
+TEST_P(RollingForefoot, ItsImpactMapStopsTheLowestPointAndLosesEnergy) {
+  MultibodyDynamics dyn(m());
+  const ContactPoint c = rolling();
+  std::mt19937 rng(12);
+  Eigen::VectorXd q = randomQ(m(), rng), before = randomVector(m().nq(), 0.2, rng);
+  before[m().dofIndex("pelvis_tx")] = 9.0;
+  before[m().dofIndex("pelvis_tz")] = -1.0;
+  dyn.setState(q, before);
+  const double keBefore = dyn.calcKineticEnergy();
+  const Eigen::VectorXd slipBefore = dyn.calcContactVelocityResidual(c);
+  Eigen::VectorXd after(m().nq()), impulse(c.size());
+  dyn.applyImpactMap(c, q, before, after, impulse);
+  dyn.setState(q, after);
+  EXPECT_LT(dyn.calcContactVelocityResidual(c).norm(), 1e-10);
+  // KE+ - KE- = P . (G v-) / 2, as for a point: G is the rolling contact's.
+  EXPECT_NEAR(dyn.calcKineticEnergy() - keBefore, 0.5 * impulse.dot(slipBefore), 1e-9 * keBefore);
+  EXPECT_LT(dyn.calcKineticEnergy(), keBefore);
+}
+
+TEST_P(RollingForefoot, ARadiusOfZeroIsThePointAndOthersAreRefused) {
+  MultibodyDynamics dyn(m());
+  const ContactPoint point = ContactPoint::of(m(), rolling().name), zero = rolling(0.0);
+  EXPECT_FALSE(zero.rolls());
+  std::mt19937 rng(13);
+  Eigen::VectorXd q = randomQ(m(), rng), qd = randomVector(m().nq(), 1.0, rng);
+  Eigen::VectorXd tau = randomVector(m().numActuated(), 100.0, rng), a(m().nq()), b(m().nq()),
+                  la(point.size()), lb(point.size());
+  dyn.calcContactAcceleration(point, q, qd, tau, a, la);
+  dyn.calcContactAcceleration(zero, q, qd, tau, b, lb);
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(la, lb);
+  EXPECT_THROW(rolling(-0.1), InputError);
+  const std::string notAFoot = GetParam().subject == "amputee" ? "rsp_tip" : "hand_r";
+  EXPECT_THROW(ContactPoint::of(m(), notAFoot, 0.1), InputError);
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, RollingForefoot, ::testing::ValuesIn(kAllModels),
+                         [](const auto& info) { return test::caseName(info.param); });

@@ -590,6 +590,40 @@ TEST(ExperimentFile, ModelChecksNamePointsDofsAndTheRsp) {
               {"subject", "\"amputee\""});
 }
 
+TEST(ExperimentFile, ARollingForefootIsAFootContactAfterATouchdown) {
+  const std::string contact = "kind = \"contact\"\npoint = \"toe_r\"";
+  const ExperimentSpec rolling =
+      parse(replaced(kMinimal, contact, contact + "\nroll_radius_m = 0.1"));
+  EXPECT_DOUBLE_EQ(rolling.phases[2].rollRadius_m, 0.1);
+  EXPECT_DOUBLE_EQ(parse(kMinimal).phases[2].rollRadius_m, 0.0);
+  const Model& m = test::model("nonamputee", Variant::ThreeD);
+  EXPECT_NO_THROW(checkAgainstModel(rolling, m));
+  // The resolved file keeps it (and a point contact writes none).
+  EXPECT_DOUBLE_EQ(parse(formatExperiment(rolling)).phases[2].rollRadius_m, 0.1);
+  EXPECT_EQ(formatExperiment(parse(kMinimal)).find("roll_radius_m"), std::string::npos);
+  // --set reaches it like any phase key.
+  EXPECT_DOUBLE_EQ(
+      parse(kMinimal, {parseOverride("phases.3.roll_radius_m=0.15")}).phases[2].rollRadius_m, 0.15);
+
+  expectParseError(replaced(kMinimal, contact, contact + "\nroll_radius_m = -0.1"),
+                   {"exp.toml", "phases.3.roll_radius_m", "[0, 0.5] m"});
+  expectParseError(
+      replaced(kMinimal, "point = \"toe_r\"\n", "point = \"toe_r\"\nroll_radius_m = 0.1\n"),
+      {"phases.2.roll_radius_m", "give roll_radius_m on the contact phase"});
+  expectParseError(
+      replaced(kMinimal, "kind = \"flight\"\n", "kind = \"flight\"\nroll_radius_m = 0.1\n"),
+      {"phases.1.roll_radius_m", "a flight phase has no contact to roll"});
+  // Only a foot rolls; a sequence cannot start in a rolling contact.
+  ExperimentSpec hand = rolling;
+  hand.phases[1].point = hand.phases[2].point = "hand_r";
+  expectError(test::errorOf([&] { checkAgainstModel(hand, m); }),
+              {"exp.toml", "phases.3.roll_radius_m", "a point on a foot", "hand_r"});
+  ExperimentSpec first = rolling;
+  first.phases.erase(first.phases.begin(), first.phases.begin() + 2);
+  expectError(test::errorOf([&] { checkAgainstModel(first, m); }),
+              {"phases.1.roll_radius_m", "must follow a touchdown"});
+}
+
 TEST(ExperimentFile, ModelCheckNamesTheSetThatGaveThePoint) {
   ExperimentSpec s = parse(
       kMinimal, {parseOverride("phases.2.point=toe_x"), parseOverride("phases.3.point=toe_x")});

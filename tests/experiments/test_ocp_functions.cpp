@@ -95,6 +95,9 @@ Eigen::VectorXd springParameters(const Model& m) {
 }
 
 std::string contactPointOf(const Model& m) { return m.passiveAnkle() ? "rsp_tip" : "toe_r"; }
+/// The intact forefoot that a rolling contact can sit on (the amputee's left, else right).
+std::string forefootOf(const Model& m) { return m.passiveAnkle() ? "toe_l" : "toe_r"; }
+const double kRoll = 0.1;  // a rolling forefoot's radius (m)
 
 const std::vector<Case>& cases() {
   static const std::vector<Case> list = [] {
@@ -150,6 +153,31 @@ const std::vector<Case>& cases() {
                            std::make_shared<const LongJumpPhaseDynamics>(m, contactPointOf(m)),
                            Eigen::VectorXd());
                      }});
+      // The rolling forefoot (ContactPoint::rollRadius_m): its dynamics, its vertical force
+      // and the kinematics its touchdown and the board constrain (positions, v_z).
+      out.push_back(
+          {"RollingContactDynamics_" + tag, subject, variant, [](const Model& m, std::mt19937&) {
+             return fromDynamics(
+                 std::make_shared<const LongJumpPhaseDynamics>(
+                     m, forefootOf(m), LongJumpPhaseDynamics::Differences::Forward, false, kRoll),
+                 Eigen::VectorXd());
+           }});
+      out.push_back({"RollingVerticalContactForce_" + tag, subject, variant,
+                     [](const Model& m, std::mt19937&) {
+                       auto dyn = std::make_shared<const LongJumpPhaseDynamics>(
+                           m, forefootOf(m), LongJumpPhaseDynamics::Differences::Forward, false,
+                           kRoll);
+                       return fromNodeFunction(
+                           std::make_shared<VerticalContactForce>(dyn, std::vector<int>{}),
+                           Eigen::VectorXd());
+                     }});
+      out.push_back(
+          {"RollingPointKinematics_" + tag, subject, variant, [](const Model& m, std::mt19937&) {
+             std::vector<PointComponent> c;
+             for (int axis = 0; axis < 3; ++axis) c.push_back({forefootOf(m), false, axis, kRoll});
+             c.push_back({forefootOf(m), true, 2, kRoll});
+             return fromNodeFunction(std::make_shared<PointKinematics>(m, c), Eigen::VectorXd());
+           }});
       out.push_back({"TorqueBounds_" + tag, subject, variant, [](const Model& m, std::mt19937&) {
                        const StateLayout L(m);
                        ocp::PathConstraint b = makeTorqueBoundPath(muscle::TorqueBoundConstraint(
@@ -317,6 +345,15 @@ TEST(TouchdownImpactMapContract, KeepsQAndTauAndStopsThePoint) {
     d.setState(L.q(xp), L.qdot(xp));
     const ContactPoint cp = ContactPoint::of(m, point);
     EXPECT_LT(d.calcContactVelocityResidual(cp).norm(), 1e-9) << subject;
+    // A rolling forefoot's map stops its lowest point, which the point itself is not.
+    TouchdownImpactMap rolling(m, forefootOf(m), kRoll);
+    rolling.calc(*ws, x, Eigen::VectorXd(), xp);
+    EXPECT_EQ(L.q(xp), L.q(x));
+    d.setState(L.q(xp), L.qdot(xp));
+    EXPECT_LT(d.calcContactVelocityResidual(ContactPoint::of(m, forefootOf(m), kRoll)).norm(), 1e-9)
+        << subject;
+    EXPECT_GT(d.calcContactVelocityResidual(ContactPoint::of(m, forefootOf(m))).norm(), 1e-3)
+        << subject;
   }
 }
 
