@@ -90,6 +90,13 @@ void printSummary(const experiments::RunResult& r) {
           1000 * num(m, "contact_time_s"), num(m, "peak_grf_N"), num(m, "vertical_impulse_Ns"),
           num(m, "r_vertical"), num(m, "r_horizontal"), num(m, "rmse_vertical_pct_bw"));
     }
+    if (c.contains("roll_radius_m")) {
+      std::printf("\n     rolling forefoot R = %.3f m: the contact travelled %.1f cm",
+                  num(c, "roll_radius_m"), 100 * num(c, "contact_travel_m"));
+      if (c["measured"].is_object() && c["measured"].contains("cop_travel_m"))
+        std::printf(" (the plate's centre of pressure %.1f cm)",
+                    100 * num(c["measured"], "cop_travel_m"));
+    }
     std::printf("\n");
   }
   if (s["takeoff_angle_deg"].is_number())
