@@ -4,7 +4,6 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
-#include <sstream>
 
 #include "common/error.hpp"
 #include "model/model_description.hpp"
@@ -25,22 +24,20 @@ ContactPoint ContactPoint::of(const Model& model, const std::string& pointName,
   if (!(rollRadius_m >= 0) || !std::isfinite(rollRadius_m))
     throw InputError(model.name(), pointName,
                      "a rolling contact's radius must be a finite number >= 0 (m)");
-  const std::string& segment = model.segments()[c.segment].name;
-  if (rollRadius_m > 0 && segment.rfind("foot_", 0) != 0)
-    throw InputError(model.name(), pointName,
-                     "a rolling contact needs a point on a foot (whose z axis is the sole's "
-                     "normal); " +
-                         pointName + " is on " + segment);
+  if (rollRadius_m > 0) {
+    const std::string why = whyItCannotRoll(model, pointName);
+    if (!why.empty()) throw InputError(model.name(), pointName, why);
+  }
   c.rollRadius_m = rollRadius_m;
   c.centre = c.local + Eigen::Vector3d(0, 0, rollRadius_m);
   return c;
 }
 
-std::string ContactPoint::label() const {
-  if (!rolls()) return name;
-  std::ostringstream out;
-  out << name << " rolling R = " << rollRadius_m << " m";
-  return out.str();
+std::string ContactPoint::whyItCannotRoll(const Model& model, const std::string& pointName) {
+  const std::string& segment = model.points()[model.pointIndex(pointName)].segment;
+  if (segment.rfind("foot_", 0) == 0) return "";
+  return "a rolling contact needs a point on a foot (whose z axis is the sole's normal); " +
+         pointName + " is on " + segment;
 }
 
 struct MultibodyDynamics::Scratch {

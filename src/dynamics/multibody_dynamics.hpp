@@ -44,10 +44,10 @@ struct ContactPoint {
   /// rollRadius > 0 makes it a rolling forefoot (only on a foot segment, whose z axis is the
   /// sole's normal: InputError otherwise, or for a negative radius).
   static ContactPoint of(const Model& model, const std::string& pointName, double rollRadius_m = 0);
+  /// Why the named point cannot carry a rolling forefoot ("" when it can: it is on a foot).
+  static std::string whyItCannotRoll(const Model& model, const std::string& pointName);
   int size() const { return static_cast<int>(axes.size()); }
   bool rolls() const { return rollRadius_m > 0; }
-  /// "toe_r", or "toe_r rolling R = 0.1 m": for messages and summaries.
-  std::string label() const;
 };
 
 /// A load on one segment in world coordinates: a force applied at a world point (e.g. a

@@ -16,6 +16,7 @@
 #include "common/read_file.hpp"
 #include "common/strings.hpp"
 #include "common/toml_reader.hpp"
+#include "dynamics/multibody_dynamics.hpp"
 #include "model/model.hpp"
 
 namespace fs = std::filesystem;
@@ -904,10 +905,8 @@ void checkAgainstModel(const ExperimentSpec& spec, const Model& model) {
     checkPoint("phases." + std::to_string(i + 1) + ".point", p.point);
     if (p.rollRadius_m <= 0) continue;
     const std::string key = "phases." + std::to_string(i + 1) + ".roll_radius_m";
-    const std::string& segment = model.points()[model.pointIndex(p.point)].segment;
-    if (segment.rfind("foot_", 0) != 0)
-      fail(key, "a rolling contact needs a point on a foot (whose z axis is the sole's normal); " +
-                    p.point + " is on " + segment);
+    const std::string why = ContactPoint::whyItCannotRoll(model, p.point);
+    if (!why.empty()) fail(key, why);
     // The composer's start-in-contact constraints hold a point at rest, not a rolling sphere.
     if (i == 0 || spec.phases[i - 1].kind != PhaseKind::Touchdown)
       fail(key,

@@ -175,9 +175,9 @@ PointKinematics::PointKinematics(const Model& model, std::vector<PointComponent>
     LONGJUMP_ASSERT(c.axis >= 0 && c.axis < 3, "point component axis");
     LONGJUMP_ASSERT(c.rollRadius_m >= 0 && !(c.rollRadius_m > 0 && c.velocity && c.axis != 2),
                     "a rolling contact's point kinematics: its position or vertical velocity");
-    const int point = model_.pointIndex(c.point);
-    segment_.push_back(model_.segmentIndex(model_.points()[point].segment));
-    station_.push_back(model_.points()[point].position_m + Eigen::Vector3d(0, 0, c.rollRadius_m));
+    const ContactPoint contact = ContactPoint::of(model_, c.point, c.rollRadius_m);
+    segment_.push_back(contact.segment);
+    station_.push_back(contact.centre);
   }
 }
 

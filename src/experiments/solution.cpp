@@ -342,6 +342,7 @@ nlohmann::json summarizeSolution(const LongJumpOcp& ocp, const ocp::Iterate& sol
   json contacts = json::array(), contactTimes = json::array(), flightTimes = json::array(),
        peaks = json::array(), impulses = json::array(), events = json::array();
   const int np = static_cast<int>(ocp.phases.size());
+  MultibodyDynamics md(model);
   for (int i = 0; i < np;) {
     const ComposedPhase& c = ocp.phases[i];
     if (c.kind == PhaseKind::Flight) {
@@ -351,9 +352,15 @@ nlohmann::json summarizeSolution(const LongJumpOcp& ocp, const ocp::Iterate& sol
     }
     int j = i;
     std::vector<const SolutionSample*> ss;
+    std::vector<const ContactPoint*> contactOf;  // each sample's phase's contact
+    double roll = 0;  // the contact's rolling radius (its first rolling phase's)
     while (j < np && ocp.phases[j].kind == PhaseKind::Contact &&
            (j == i || ocp.phases[j].contactIndex == c.contactIndex)) {
-      for (auto* x : samplesOf(j)) ss.push_back(x);
+      for (auto* x : samplesOf(j)) {
+        ss.push_back(x);
+        contactOf.push_back(&*ocp.phases[j].dynamics->contact());
+      }
+      if (roll == 0) roll = ocp.phases[j].rollRadius_m;
       ++j;
     }
     const int n = static_cast<int>(ss.size());
@@ -363,8 +370,7 @@ nlohmann::json summarizeSolution(const LongJumpOcp& ocp, const ocp::Iterate& sol
     // paper eq. modelingDiscontinuity) belongs to the contact as the plates measure it.
     Eigen::Vector3d touchdownImpulse = Eigen::Vector3d::Zero();
     if (!c.touchdownPoint.empty() && i > 0) {
-      MultibodyDynamics md(model);
-      const ContactPoint cp = ContactPoint::of(model, c.touchdownPoint, c.rollRadius_m);
+      const ContactPoint& cp = *c.dynamics->contact();  // the touchdown's point is the contact's
       const Eigen::VectorXd xm = sol.phases[i - 1].states.col(sol.phases[i - 1].states.cols() - 1);
       Eigen::VectorXd after(model.nq()), imp(cp.size());
       md.applyImpactMap(cp, L.q(xm), L.qdot(xm), after, imp);
@@ -401,14 +407,11 @@ nlohmann::json summarizeSolution(const LongJumpOcp& ocp, const ocp::Iterate& sol
         }
       return first < 0 ? 0.0 : x[last] - x[first];
     };
-    const double roll = ocp.phases[i].rollRadius_m;
     if (roll > 0) {
-      MultibodyDynamics md(model);
-      const ContactPoint cp = ContactPoint::of(model, c.point, roll);
       Eigen::VectorXd px(n);
       for (int k = 0; k < n; ++k) {
         md.setState(L.q(ss[k]->x), L.qdot(ss[k]->x));
-        px[k] = md.contactPosition(cp).x();
+        px[k] = md.contactPosition(*contactOf[k]).x();
       }
       cj["roll_radius_m"] = roll;
       cj["contact_travel_m"] = loadedTravel(fz, px);
@@ -502,7 +505,6 @@ nlohmann::json summarizeSolution(const LongJumpOcp& ocp, const ocp::Iterate& sol
     // landing CoM height is assumed to be half the standing CoM height (legs stretched
     // forward, hips low) and no landing distance is added.
     ModelWorkspace ws(model);
-    MultibodyDynamics md(model);
     md.setState(model.referenceQ(), Eigen::VectorXd::Zero(model.nq()));
     double zLanding = 0.5 * md.centerOfMass().z();
     double landingDistance = 0;
