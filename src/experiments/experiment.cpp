@@ -460,6 +460,7 @@ SolverSpec readSolver(const TomlTable& t) {
   s.controls = choiceOr(t, "controls", {"linear", "constant"}, s.controls);
   s.barrier = choiceOr(t, "barrier", {"monotone", "adaptive"}, s.barrier);
   s.stallRestarts = intOr(t, "stall_restarts", -1, 100000, s.stallRestarts);
+  s.stopAtStall = booleanOr(t, "stop_at_stall", s.stopAtStall);
   if (const auto ipopt = t.optionalTable("ipopt"))
     for (const std::string& key : ipopt->keys()) {
       const std::string type = ipopt->typeOf(key);
@@ -782,6 +783,8 @@ toml::table experimentTable(const ExperimentSpec& spec) {
                      {"barrier", s.barrier},
                      {"stall_restarts", static_cast<int64_t>(s.stallRestarts)},
                      {"checkpoint_every", static_cast<int64_t>(s.checkpointEvery)}};
+  // Only when set: the resolved files of the other experiments stay as committed.
+  if (s.stopAtStall) solver.insert("stop_at_stall", true);
   if (!s.ipoptStrings.empty() || !s.ipoptNumbers.empty() || !s.ipoptIntegers.empty()) {
     toml::table ipopt;
     for (const auto& [k, v] : s.ipoptStrings) ipopt.insert(k, v);

@@ -245,6 +245,7 @@ struct SolverSpec {
   /// Restarts of the block BFGS on a feasible stall of the objective (ocp::SolverOptions::
   /// maxStallRestarts; -1: no limit).
   int stallRestarts = -1;
+  bool stopAtStall = false;  ///< solver.stop_at_stall (ocp::SolverOptions::stopAtStall)
   /// [solver.ipopt]: Ipopt options by Ipopt's own names, passed as they are after the
   /// project's (so they win); Ipopt itself rejects an unknown name or a bad value.
   std::map<std::string, std::string> ipoptStrings;

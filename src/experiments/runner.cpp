@@ -77,6 +77,7 @@ ocp::SolverOptions solverOptions(const ExperimentSpec& spec, const RunOptions& o
   s.ipoptStringOptions["mu_strategy"] = spec.solver.barrier;
   s.ipoptOptionOrigins["mu_strategy"] = {sourceOf(spec, "solver.barrier"), "solver.barrier"};
   s.maxStallRestarts = spec.solver.stallRestarts;
+  s.stopAtStall = spec.solver.stopAtStall;
   for (const auto& [k, v] : spec.solver.ipoptStrings) s.ipoptStringOptions[k] = v;
   s.ipoptNumericOptions = spec.solver.ipoptNumbers;
   s.ipoptIntegerOptions = spec.solver.ipoptIntegers;

@@ -9,6 +9,7 @@ longjump_add_layer(ocp SOURCES
   detail/evaluator.cpp
   detail/thread_pool.cpp
   detail/hessian.cpp
+  detail/stall_monitor.cpp
   detail/linear_solver.cpp
   nlp.cpp
   solver.cpp

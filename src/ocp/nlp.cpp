@@ -19,6 +19,8 @@ const char* toString(SolveStatus s) {
       return "solved";
     case SolveStatus::SolvedToAcceptableLevel:
       return "solved-to-acceptable-level";
+    case SolveStatus::SolvedAtStall:
+      return "solved-at-stall";
     case SolveStatus::MaxIterations:
       return "max-iterations";
     case SolveStatus::MaxTime:
@@ -38,7 +40,8 @@ const char* toString(SolveStatus s) {
 }
 
 bool isConverged(SolveStatus s) {
-  return s == SolveStatus::Solved || s == SolveStatus::SolvedToAcceptableLevel;
+  return s == SolveStatus::Solved || s == SolveStatus::SolvedToAcceptableLevel ||
+         s == SolveStatus::SolvedAtStall;
 }
 
 namespace {

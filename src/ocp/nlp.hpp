@@ -15,6 +15,9 @@ namespace longjump::ocp {
 enum class SolveStatus {
   Solved,
   SolvedToAcceptableLevel,
+  /// Ended by the engine at a feasible stall of the objective once the block BFGS restarts were
+  /// spent (SolverOptions::stopAtStall); converged in the sense of Ipopt's acceptable test.
+  SolvedAtStall,
   MaxIterations,
   MaxTime,
   Infeasible,
@@ -25,7 +28,7 @@ enum class SolveStatus {
 };
 
 const char* toString(SolveStatus status);
-/// The one converged predicate: solved, or solved to Ipopt's acceptable level.
+/// The one converged predicate: solved, solved to Ipopt's acceptable level, or at a stall.
 bool isConverged(SolveStatus status);
 
 /// One iteration as Ipopt reports it.

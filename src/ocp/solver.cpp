@@ -10,6 +10,7 @@
 #include "ocp/detail/evaluator.hpp"
 #include "ocp/detail/hessian.hpp"
 #include "ocp/detail/layout.hpp"
+#include "ocp/detail/stall_monitor.hpp"
 #include "ocp/nlp.hpp"
 
 namespace longjump::ocp {
@@ -49,7 +50,13 @@ class OcpNlp final : public Nlp {
  public:
   OcpNlp(const SolverOptions& options, MultipleShooting& nlp, const Eigen::VectorXd& z0,
          const Iterate& guess)
-      : opt_(options), nlp_(nlp), L_(nlp.layout()), z0_(z0), guess_(guess) {
+      : stall_(options.blockUpdate, options.tolerance, options.constraintTolerance,
+               options.maxStallRestarts, options.stopAtStall),
+        opt_(options),
+        nlp_(nlp),
+        L_(nlp.layout()),
+        z0_(z0),
+        guess_(guess) {
     if (opt_.hessian == HessianApproximation::BlockBfgs)
       hess_ = std::make_unique<detail::BlockHessian>(L_, opt_.gaussNewton, opt_.blockUpdate);
   }
@@ -129,6 +136,15 @@ class OcpNlp final : public Nlp {
     last = info;
     if (opt_.progress) printProgress(*opt_.progress, info);
     resetOnStagnation(info);
+    if (stalled_) {
+      if (opt_.progress)
+        *opt_.progress << "     stopped at a stall: " << stall_.window()
+                       << " feasible iterations changed the objective by less than "
+                       << detail::StallMonitor::kObjectiveStall << " of itself, after "
+                       << stall_.objectiveRestarts() << " restart(s) of the block BFGS\n";
+      stopReason = SolveStatus::SolvedAtStall;
+      return false;
+    }
     if (hess_ && opt_.blockUpdate == BlockUpdate::GaussNewtonBfgs && !hess_->learning() &&
         !info.restoration && info.primalInfeasibility < 100 * opt_.constraintTolerance) {
       hess_->setLearning(true);
@@ -188,67 +204,38 @@ class OcpNlp final : public Nlp {
   }
 
   double lastProgressSeconds_ = 0;
-  int lastReset_ = 0;
-  int stallRestarts_ = 0;
-  std::vector<IterationInfo> history_;
+  detail::StallMonitor stall_;
+  bool stalled_ = false;  ///< a stall with the restarts spent, and SolverOptions::stopAtStall
 
-  /// Block BFGS can lock itself into a too stiff approximation on the reconstructions: full
-  /// steps (alpha_pr 1) that are too short to lower the dual infeasibility, at one barrier
-  /// parameter, for hundreds of iterations (docs/ocp.md, "Block BFGS on the reconstructions").
-  /// With full steps the quadratic model is what is wrong: after kWindow such iterations
-  /// (steps below kShortStep) in which inf_du fell by less than kMinDecrease, the blocks start
-  /// again from the scaled identity (at most once per kWindow iterations).
+  /// Restarts the blocks, or ends the solve, where the StallMonitor says so.
   void resetOnStagnation(const IterationInfo& info) {
-    // Gauss-Newton with structured BFGS restarts sooner and at any step length: its blocks
-    // hold only the learnt part, and Gauss-Newton alone is what makes the fast progress.
-    const bool structured = opt_.blockUpdate == BlockUpdate::GaussNewtonBfgs;
-    const int kWindow = structured ? 5 : 10;
-    constexpr double kMinDecrease = 0.5, kShortStep = 1e-3;
     if (!hess_) return;
-    history_.push_back(info);
-    if (info.iteration - lastReset_ < kWindow || history_.size() < kWindow + 1u) return;
-    const IterationInfo& then = history_[history_.size() - 1 - kWindow];
-    // A feasible stall of the objective (block BFGS alone, e.g. a synthesis' distance): kWindow
-    // feasible iterations that changed the objective by less than kObjectiveStall of itself
-    // (at any mu: the adaptive barrier moves it at every iteration). Ipopt's acceptable test would
-    // end the solve there (with a longer window, see docs/ocp.md, "The synthesis' stall"), but a
-    // fresh model from such a point found more.
-    constexpr double kObjectiveStall = 1e-5;
-    bool objectiveStall = opt_.blockUpdate == BlockUpdate::Bfgs &&
-                          (opt_.maxStallRestarts < 0 || stallRestarts_ < opt_.maxStallRestarts) &&
-                          std::abs(info.objective - then.objective) <=
-                              kObjectiveStall * std::max(1.0, std::abs(info.objective)) &&
-                          info.dualInfeasibility > 100 * opt_.tolerance;
-    for (size_t k = history_.size() - kWindow; objectiveStall && k < history_.size(); ++k)
-      objectiveStall = !history_[k].restoration &&
-                       history_[k].primalInfeasibility <= 100 * opt_.constraintTolerance;
-    if (objectiveStall) {
-      lastReset_ = info.iteration;
-      ++stallRestarts_;
-      hess_->reset();
-      if (opt_.progress)
-        *opt_.progress << "     block BFGS reset: " << kWindow
-                       << " feasible iterations changed the objective by less than "
-                       << kObjectiveStall << " of itself (dual infeasibility "
-                       << info.dualInfeasibility << ")\n";
-      return;
-    }
-    if (!(info.dualInfeasibility > 100 * opt_.tolerance) ||
-        info.dualInfeasibility < kMinDecrease * then.dualInfeasibility)
-      return;
-    for (size_t k = history_.size() - kWindow; k < history_.size(); ++k)
-      if (history_[k].restoration || history_[k].mu != info.mu ||
-          (!structured && (history_[k].alphaPrimal < 1.0 || !(history_[k].stepNorm < kShortStep))))
+    const detail::StallAction action = stall_.observe(info, hess_->learning());
+    const bool structured = opt_.blockUpdate == BlockUpdate::GaussNewtonBfgs;
+    switch (action) {
+      case detail::StallAction::None:
         return;
-    lastReset_ = info.iteration;
-    // Nothing learnt, nothing to forget.
-    if (opt_.blockUpdate == BlockUpdate::None || (structured && !hess_->learning())) return;
-    hess_->reset();
-    if (opt_.progress)
-      *opt_.progress << "     block " << (structured ? "curvature" : "BFGS")
-                     << " reset: " << kWindow << (structured ? " iterations" : " short full steps")
-                     << " without halving the dual infeasibility " << info.dualInfeasibility
-                     << "\n";
+      case detail::StallAction::Stop:
+        stalled_ = true;
+        return;
+      case detail::StallAction::RestartOnObjectiveStall:
+        hess_->reset();
+        if (opt_.progress)
+          *opt_.progress << "     block BFGS reset: " << stall_.window()
+                         << " feasible iterations changed the objective by less than "
+                         << detail::StallMonitor::kObjectiveStall
+                         << " of itself (dual infeasibility " << info.dualInfeasibility << ")\n";
+        return;
+      case detail::StallAction::RestartOnShortSteps:
+        hess_->reset();
+        if (opt_.progress)
+          *opt_.progress << "     block " << (structured ? "curvature" : "BFGS")
+                         << " reset: " << stall_.window()
+                         << (structured ? " iterations" : " short full steps")
+                         << " without halving the dual infeasibility " << info.dualInfeasibility
+                         << "\n";
+        return;
+    }
   }
 
  public:

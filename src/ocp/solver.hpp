@@ -51,6 +51,11 @@ struct SolverOptions {
   /// How often the block BFGS may restart on a feasible stall of the objective (negative: no
   /// limit); once spent, Ipopt's acceptable test ends the solve at the next stall.
   int maxStallRestarts = -1;
+  /// Once the restarts are spent, end the solve at the next such stall (SolvedAtStall) instead
+  /// of waiting for Ipopt's acceptable test: near a synthesis' optimum the block BFGS creeps by
+  /// 1e-7 of the objective per iteration, and inf_du spikes keep resetting Ipopt's counter
+  /// (docs/ocp.md, "The synthesis' stall").
+  bool stopAtStall = false;
   EvaluationOptions evaluation;         ///< threads, sensitivity method
   std::ostream* progress = &std::cerr;  ///< one line per iteration; nullptr: silent
   int ipoptPrintLevel = 0;              ///< Ipopt's own output (stdout), 0: none

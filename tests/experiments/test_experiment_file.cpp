@@ -101,6 +101,7 @@ controls = "constant"
 checkpoint_every = 10
 barrier = "adaptive"
 stall_restarts = 2
+stop_at_stall = true
 
 [solver.ipopt]
 perturb_always_cd = "yes"
@@ -236,6 +237,7 @@ void expectSameSpec(const ExperimentSpec& a, const ExperimentSpec& b) {
   EXPECT_EQ(sa.controls, sb.controls);
   EXPECT_EQ(sa.barrier, sb.barrier);
   EXPECT_EQ(sa.stallRestarts, sb.stallRestarts);
+  EXPECT_EQ(sa.stopAtStall, sb.stopAtStall);
   EXPECT_EQ(sa.ipoptStrings, sb.ipoptStrings);
   EXPECT_EQ(sa.ipoptNumbers, sb.ipoptNumbers);
   EXPECT_EQ(sa.ipoptIntegers, sb.ipoptIntegers);
@@ -344,6 +346,7 @@ TEST(ExperimentFile, FullFileReadsEveryFieldAsWritten) {
   EXPECT_EQ(s.solver.checkpointEvery, 10);
   EXPECT_EQ(s.solver.barrier, "adaptive");
   EXPECT_EQ(s.solver.stallRestarts, 2);
+  EXPECT_TRUE(s.solver.stopAtStall);
   // Ipopt's own options by type: TOML strings, numbers and integers.
   EXPECT_EQ(s.solver.ipoptStrings,
             (std::map<std::string, std::string>{{"perturb_always_cd", "yes"}}));

@@ -140,7 +140,8 @@ TEST(IpoptAdapter, AnIntegerForARealOptionIsThatNumber) {
 }
 
 TEST(IpoptAdapter, ConvergedMeansSolvedOrAcceptable) {
-  for (SolveStatus s : {SolveStatus::Solved, SolveStatus::SolvedToAcceptableLevel})
+  for (SolveStatus s :
+       {SolveStatus::Solved, SolveStatus::SolvedToAcceptableLevel, SolveStatus::SolvedAtStall})
     EXPECT_TRUE(isConverged(s)) << toString(s);
   for (SolveStatus s : {SolveStatus::MaxIterations, SolveStatus::MaxTime, SolveStatus::Infeasible,
                         SolveStatus::Interrupted, SolveStatus::StepFailure,
