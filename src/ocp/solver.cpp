@@ -417,6 +417,9 @@ SolveResult Solver::solve(const Iterate& guess) {
     r.statusText += ": " + ocpNlp.lastEvaluationError;
   if (!ocpNlp.checkpointError.empty() && r.status == SolveStatus::Failed)
     r.statusText += ": " + ocpNlp.checkpointError;
+  // Ipopt says User_Requested_Stop; what stopped it is the engine's stall rule.
+  if (r.status == SolveStatus::SolvedAtStall)
+    r.statusText = "Solved_At_Stall (User_Requested_Stop)";
   r.dualInfeasibility = ocpNlp.last.dualInfeasibility;
   r.evaluation = nlp.stats();
   try {

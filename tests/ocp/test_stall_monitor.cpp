@@ -80,6 +80,16 @@ TEST(StallMonitor, AnObjectiveThatStillMovesOrAnInfeasibleIterateIsNoStall) {
     b.push_back(infeasible.observe(i, true));
   }
   EXPECT_EQ(first(b, StallAction::Stop), -1);
+  // Feasible enough to restart (inf_pr within 100 x the constraint tolerance), not to end.
+  StallMonitor nearlyFeasible(BlockUpdate::Bfgs, kTol, kConstraintTol, 1, true);
+  std::vector<StallAction> d;
+  for (int k = 0; k < 40; ++k) {
+    IterationInfo i = creeping(k, stalled(k));
+    i.primalInfeasibility = 3e-7;
+    d.push_back(nearlyFeasible.observe(i, true));
+  }
+  EXPECT_EQ(first(d, StallAction::RestartOnObjectiveStall), StallMonitor::kObjectiveWindow);
+  EXPECT_EQ(first(d, StallAction::Stop), -1);
   // Converged (inf_du below 100 x the tolerance): Ipopt's to end, not a stall.
   StallMonitor converged(BlockUpdate::Bfgs, kTol, kConstraintTol, 0, true);
   std::vector<StallAction> c;

@@ -35,7 +35,12 @@ StallAction StallMonitor::observe(const IterationInfo& info, bool learning) {
     objectiveStall =
         !history_[k].restoration && history_[k].primalInfeasibility <= 100 * constraintTolerance_;
   const bool restartsLeft = maxRestarts_ < 0 || objectiveRestarts_ < maxRestarts_;
-  if (objectiveStall && !restartsLeft && stopAtStall_) return StallAction::Stop;
+  // The end of a solve, unlike a restart, asks the window to be as feasible as a converged
+  // point: inf_pr within the constraint tolerance itself.
+  bool feasible = objectiveStall;
+  for (size_t k = history_.size() - window_; feasible && k < history_.size(); ++k)
+    feasible = history_[k].primalInfeasibility <= constraintTolerance_;
+  if (feasible && !restartsLeft && stopAtStall_) return StallAction::Stop;
   if (objectiveStall && restartsLeft) {
     lastReset_ = info.iteration;
     ++objectiveRestarts_;

@@ -18,7 +18,9 @@ enum class StallAction {
   /// Full short steps that do not halve the dual infeasibility at one barrier parameter: the
   /// quadratic model is what is wrong; restart the blocks.
   RestartOnShortSteps,
-  /// A feasible stall of the objective with the restarts spent, and stopAtStall asked for.
+  /// A feasible stall of the objective with the restarts spent, and stopAtStall asked for:
+  /// every iterate of the window within the constraint tolerance itself (a restart allows 100
+  /// times it).
   Stop,
 };
 
