@@ -43,6 +43,18 @@ int first(const std::vector<StallAction>& a, StallAction what, int from = 0) {
 // 1e-7 of the objective per iteration: 1e-6 over a window of 10, below kObjectiveStall (1e-5).
 double stalled(int k) { return -1000.0 - 1e-4 * k; }
 
+// The same with iteration k's info changed by modify(k, info) after creeping(k, stalled(k)).
+template <class F>
+std::vector<StallAction> runModified(StallMonitor& m, int n, F modify) {
+  std::vector<StallAction> a;
+  for (int k = 0; k < n; ++k) {
+    IterationInfo i = creeping(k, stalled(k));
+    modify(k, i);
+    a.push_back(m.observe(i, true));
+  }
+  return a;
+}
+
 TEST(StallMonitor, RestartsOnAFeasibleStallAtMostMaxRestartsTimesThenStopsIfAsked) {
   StallMonitor m(BlockUpdate::Bfgs, kTol, kConstraintTol, 1, true);
   const auto a = run(m, 40, stalled);
@@ -73,31 +85,20 @@ TEST(StallMonitor, AnObjectiveThatStillMovesOrAnInfeasibleIterateIsNoStall) {
   EXPECT_EQ(first(a, StallAction::Stop), -1);
   // One iterate of the window infeasible (inf_pr above 100 x the constraint tolerance).
   StallMonitor infeasible(BlockUpdate::Bfgs, kTol, kConstraintTol, 0, true);
-  std::vector<StallAction> b;
-  for (int k = 0; k < 40; ++k) {
-    IterationInfo i = creeping(k, stalled(k));
+  const auto b = runModified(infeasible, 40, [](int k, IterationInfo& i) {
     if (k % 9 == 0) i.primalInfeasibility = 1e-5;
-    b.push_back(infeasible.observe(i, true));
-  }
+  });
   EXPECT_EQ(first(b, StallAction::Stop), -1);
   // Feasible enough to restart (inf_pr within 100 x the constraint tolerance), not to end.
   StallMonitor nearlyFeasible(BlockUpdate::Bfgs, kTol, kConstraintTol, 1, true);
-  std::vector<StallAction> d;
-  for (int k = 0; k < 40; ++k) {
-    IterationInfo i = creeping(k, stalled(k));
-    i.primalInfeasibility = 3e-7;
-    d.push_back(nearlyFeasible.observe(i, true));
-  }
+  const auto d =
+      runModified(nearlyFeasible, 40, [](int, IterationInfo& i) { i.primalInfeasibility = 3e-7; });
   EXPECT_EQ(first(d, StallAction::RestartOnObjectiveStall), StallMonitor::kObjectiveWindow);
   EXPECT_EQ(first(d, StallAction::Stop), -1);
   // Converged (inf_du below 100 x the tolerance): Ipopt's to end, not a stall.
   StallMonitor converged(BlockUpdate::Bfgs, kTol, kConstraintTol, 0, true);
-  std::vector<StallAction> c;
-  for (int k = 0; k < 40; ++k) {
-    IterationInfo i = creeping(k, stalled(k));
-    i.dualInfeasibility = 1e-7;
-    c.push_back(converged.observe(i, true));
-  }
+  const auto c =
+      runModified(converged, 40, [](int, IterationInfo& i) { i.dualInfeasibility = 1e-7; });
   EXPECT_EQ(first(c, StallAction::Stop), -1);
   // Gauss-Newton and its structured BFGS have no objective stall rule.
   StallMonitor gn(BlockUpdate::GaussNewtonBfgs, kTol, kConstraintTol, 0, true);
@@ -105,34 +106,28 @@ TEST(StallMonitor, AnObjectiveThatStillMovesOrAnInfeasibleIterateIsNoStall) {
 }
 
 TEST(StallMonitor, ShortFullStepsThatDoNotHalveTheDualInfeasibilityRestart) {
-  // The objective moves (no objective stall); steps of 1e-5 at alpha 1 and one mu.
-  auto shortSteps = [](int k) {
-    IterationInfo i = creeping(k, -1000.0 - 0.1 * k);
+  // The objective moves (0.1 an iteration: no objective stall); steps of 1e-5 at alpha 1.
+  auto shortSteps = [](int k, IterationInfo& i) {
+    i.objective = -1000.0 - 0.1 * k;
     i.stepNorm = 1e-5;
-    return i;
   };
   StallMonitor m(BlockUpdate::Bfgs, kTol, kConstraintTol, 0, true);
-  std::vector<StallAction> a;
-  for (int k = 0; k < 25; ++k) a.push_back(m.observe(shortSteps(k), true));
+  const auto a = runModified(m, 25, shortSteps);
   EXPECT_EQ(first(a, StallAction::RestartOnShortSteps), StallMonitor::kObjectiveWindow);
   EXPECT_EQ(first(a, StallAction::RestartOnShortSteps, StallMonitor::kObjectiveWindow + 1),
             2 * StallMonitor::kObjectiveWindow);
   // A change of mu inside the window, or a halved inf_du, is progress.
   StallMonitor mu(BlockUpdate::Bfgs, kTol, kConstraintTol, 0, true);
-  std::vector<StallAction> b;
-  for (int k = 0; k < 25; ++k) {
-    IterationInfo i = shortSteps(k);
+  const auto b = runModified(mu, 25, [&](int k, IterationInfo& i) {
+    shortSteps(k, i);
     i.mu = k % 2 ? 1e-11 : 1e-10;
-    b.push_back(mu.observe(i, true));
-  }
+  });
   EXPECT_EQ(first(b, StallAction::RestartOnShortSteps), -1);
   StallMonitor falling(BlockUpdate::Bfgs, kTol, kConstraintTol, 0, true);
-  std::vector<StallAction> c;
-  for (int k = 0; k < 25; ++k) {
-    IterationInfo i = shortSteps(k);
+  const auto c = runModified(falling, 25, [&](int k, IterationInfo& i) {
+    shortSteps(k, i);
     i.dualInfeasibility = 0.2 * std::pow(0.9, k);  // halves within 10 iterations
-    c.push_back(falling.observe(i, true));
-  }
+  });
   EXPECT_EQ(first(c, StallAction::RestartOnShortSteps), -1);
 }
 
