@@ -135,13 +135,7 @@ class OcpNlp final : public Nlp {
     iterations = info.iteration;
     last = info;
     if (opt_.progress) printProgress(*opt_.progress, info);
-    resetOnStagnation(info);
-    if (stalled_) {
-      if (opt_.progress)
-        *opt_.progress << "     stopped at a stall: " << stall_.window()
-                       << " feasible iterations changed the objective by less than "
-                       << detail::StallMonitor::kObjectiveStall << " of itself, after "
-                       << stall_.objectiveRestarts() << " restart(s) of the block BFGS\n";
+    if (actOnStall(info)) {
       stopReason = SolveStatus::SolvedAtStall;
       return false;
     }
@@ -205,37 +199,38 @@ class OcpNlp final : public Nlp {
 
   double lastProgressSeconds_ = 0;
   detail::StallMonitor stall_;
-  bool stalled_ = false;  ///< a stall with the restarts spent, and SolverOptions::stopAtStall
 
-  /// Restarts the blocks, or ends the solve, where the StallMonitor says so.
-  void resetOnStagnation(const IterationInfo& info) {
-    if (!hess_) return;
+  /// Restarts the blocks where the StallMonitor says so; true where it ends the solve.
+  bool actOnStall(const IterationInfo& info) {
+    if (!hess_) return false;
     const detail::StallAction action = stall_.observe(info, hess_->learning());
-    const bool structured = opt_.blockUpdate == BlockUpdate::GaussNewtonBfgs;
-    switch (action) {
-      case detail::StallAction::None:
-        return;
-      case detail::StallAction::Stop:
-        stalled_ = true;
-        return;
-      case detail::StallAction::RestartOnObjectiveStall:
-        hess_->reset();
-        if (opt_.progress)
-          *opt_.progress << "     block BFGS reset: " << stall_.window()
-                         << " feasible iterations changed the objective by less than "
-                         << detail::StallMonitor::kObjectiveStall
-                         << " of itself (dual infeasibility " << info.dualInfeasibility << ")\n";
-        return;
-      case detail::StallAction::RestartOnShortSteps:
-        hess_->reset();
-        if (opt_.progress)
-          *opt_.progress << "     block " << (structured ? "curvature" : "BFGS")
-                         << " reset: " << stall_.window()
-                         << (structured ? " iterations" : " short full steps")
-                         << " without halving the dual infeasibility " << info.dualInfeasibility
-                         << "\n";
-        return;
+    if (action == detail::StallAction::None) return false;
+    std::ostream* os = opt_.progress;
+    const auto objectiveStall = [&] {
+      *os << stall_.window() << " feasible iterations changed the objective by less than "
+          << detail::StallMonitor::kObjectiveStall << " of itself";
+    };
+    if (action == detail::StallAction::Stop) {
+      if (os) {
+        *os << "     stopped at a stall: ";
+        objectiveStall();
+        *os << ", after " << stall_.objectiveRestarts() << " restart(s) of the block BFGS\n";
+      }
+      return true;
     }
+    hess_->reset();
+    if (!os) return false;
+    if (action == detail::StallAction::RestartOnObjectiveStall) {
+      *os << "     block BFGS reset: ";
+      objectiveStall();
+      *os << " (dual infeasibility " << info.dualInfeasibility << ")\n";
+    } else {
+      const bool structured = opt_.blockUpdate == BlockUpdate::GaussNewtonBfgs;
+      *os << "     block " << (structured ? "curvature" : "BFGS") << " reset: " << stall_.window()
+          << (structured ? " iterations" : " short full steps")
+          << " without halving the dual infeasibility " << info.dualInfeasibility << "\n";
+    }
+    return false;
   }
 
  public:
