@@ -461,6 +461,15 @@ SolverSpec readSolver(const TomlTable& t) {
   s.barrier = choiceOr(t, "barrier", {"monotone", "adaptive"}, s.barrier);
   s.stallRestarts = intOr(t, "stall_restarts", -1, 100000, s.stallRestarts);
   s.stopAtStall = booleanOr(t, "stop_at_stall", s.stopAtStall);
+  // The stop follows the objective-stall restarts of the block BFGS: without a limit on them,
+  // or with another Hessian, it could never come.
+  if (s.stopAtStall && s.hessian != "block-bfgs")
+    t.fail(
+        "stop_at_stall",
+        "needs hessian = \"block-bfgs\" (its stall is what it ends at), got \"" + s.hessian + "\"");
+  if (s.stopAtStall && s.stallRestarts < 0)
+    t.fail("stop_at_stall",
+           "needs stall_restarts >= 0 (it ends the solve at the stall after the last restart)");
   if (const auto ipopt = t.optionalTable("ipopt"))
     for (const std::string& key : ipopt->keys()) {
       const std::string type = ipopt->typeOf(key);

@@ -101,7 +101,6 @@ controls = "constant"
 checkpoint_every = 10
 barrier = "adaptive"
 stall_restarts = 2
-stop_at_stall = true
 
 [solver.ipopt]
 perturb_always_cd = "yes"
@@ -346,7 +345,7 @@ TEST(ExperimentFile, FullFileReadsEveryFieldAsWritten) {
   EXPECT_EQ(s.solver.checkpointEvery, 10);
   EXPECT_EQ(s.solver.barrier, "adaptive");
   EXPECT_EQ(s.solver.stallRestarts, 2);
-  EXPECT_TRUE(s.solver.stopAtStall);
+  EXPECT_FALSE(s.solver.stopAtStall);
   // Ipopt's own options by type: TOML strings, numbers and integers.
   EXPECT_EQ(s.solver.ipoptStrings,
             (std::map<std::string, std::string>{{"perturb_always_cd", "yes"}}));
@@ -509,6 +508,25 @@ TEST(ExperimentFile, CrossingBoundsAreRejected) {
   EXPECT_NO_THROW(parse(m + "[parameters.rsp_stiffness]\nvalue = 8000\nbounds = [2000, 5000]\n"));
   expectParseError(replaced(kMinimal, "end_s = 0.9", "end_s = 0.1"),
                    {"exp.toml", "reference.end_s", "after start_s = 0.1"});
+}
+
+// solver.stop_at_stall ends a solve at the stall after the block BFGS's last restart: with
+// another Hessian or unlimited restarts it could never come, and the file says so.
+TEST(ExperimentFile, AStopAtAStallNeedsTheBlockBfgsAndALimitOnItsRestarts) {
+  const std::string m(kMinimal);
+  expectParseError(m + "[solver]\nhessian = \"gauss-newton-bfgs\"\nstall_restarts = 1\n"
+                       "stop_at_stall = true\n",
+                   {"solver.stop_at_stall", "block-bfgs", "gauss-newton-bfgs"});
+  expectParseError(m + "[solver]\nhessian = \"block-bfgs\"\nstop_at_stall = true\n",
+                   {"solver.stop_at_stall", "stall_restarts >= 0"});
+  const ExperimentSpec a =
+      parse(m + "[solver]\nhessian = \"block-bfgs\"\nstall_restarts = 0\nstop_at_stall = true\n");
+  EXPECT_TRUE(a.solver.stopAtStall);
+  // Written out only when set, and read back.
+  const std::string formatted = formatExperiment(a);
+  EXPECT_NE(formatted.find("stop_at_stall = true"), std::string::npos) << formatted;
+  EXPECT_EQ(formatExperiment(parse(m)).find("stop_at_stall"), std::string::npos);
+  expectSameSpec(a, parseExperiment(formatted, "formatted.toml", a.name));
 }
 
 TEST(ExperimentFile, InconsistentPhasesAreRejected) {
