@@ -12,6 +12,10 @@ PACKAGES=(
   libsimbody-dev coinor-libipopt-dev libsundials-dev libeigen3-dev
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev
+  # An optimised BLAS/LAPACK for Ipopt's MUMPS (docs/pitfalls.md, "The BLAS"): Debian's
+  # alternatives make it the libblas.so.3 every program loads. Serial: the solver's own threads
+  # run the NLP evaluations.
+  libopenblas0-serial
   python3-numpy python3-matplotlib
 )
 BUILD_DIR=build

@@ -1,6 +1,8 @@
 // `longjump bench dynamics [--json]`: the phase right-hand sides (flight, single contact) of
 // both athletes in both variants against a bare Simbody realize(Stage::Acceleration) of the
-// same model (SimbodyReferenceSystem: Simbody's own gravity, forces and constraints),
+// same model (SimbodyReferenceSystem: Simbody's own gravity, forces and constraints), and
+// the contact's acceleration Jacobian by differences of the project's Newton-Euler residual
+// against Simbody's residual (JacobianResidual),
 // measured in the same run. Inputs cycle through precomputed random states so that no
 // cache survives from one call to the next, as in an integrator.
 #include <algorithm>
@@ -85,8 +87,9 @@ void addBenchDynamicsCommand(CLI::App& bench, const GlobalOptions& global) {
     nlohmann::json out;
     out["unit"] = "microseconds per call (median of 5 batches)";
     if (!o->json)
-      std::printf("%-16s %12s %12s %12s %14s %12s %12s\n", "model", "simbody_acc", "flight",
-                  "flight/simb", "simbody_cstr", "contact", "contact/simb");
+      std::printf("%-16s %12s %12s %12s %14s %12s %12s %12s %12s %8s\n", "model", "simbody_acc",
+                  "flight", "flight/simb", "simbody_cstr", "contact", "contact/simb", "jac_simb",
+                  "jac_ne", "ne/simb");
     for (const char* subject : {"nonamputee", "amputee"}) {
       Subject s = loadSubject(resolveSubjectFile(subject, global.root));
       for (Variant v : {Variant::TwoDPlus, Variant::ThreeD}) {
@@ -120,8 +123,25 @@ void addBenchDynamicsCommand(CLI::App& bench, const GlobalOptions& global) {
                                           qdd, lambda);
             },
             o->minSeconds_s);
+        // The contact's acceleration Jacobian (q, qdot, tau columns: once per integrator
+        // step of the sensitivities), by differences of either KKT residual.
+        Eigen::MatrixXd dq(m.nq(), m.nq()), dqd(m.nq(), m.nq()), dtau(m.nq(), m.numActuated());
+        auto jacobianTime = [&](JacobianResidual r) {
+          MultibodyDynamics d(m);
+          d.setJacobianResidual(r);
+          return microsecondsPerCall(
+              [&](long i) {
+                d.calcAccelerationJacobian(&c, st.q[i % count], st.qd[i % count], st.tau[i % count],
+                                           qdd, dq, dqd, dtau);
+              },
+              o->minSeconds_s);
+        };
+        const double jacSimbody = jacobianTime(JacobianResidual::Simbody);
+        const double jacNewtonEuler = jacobianTime(JacobianResidual::NewtonEuler);
         const std::string name = m.name();
         out["models"][name] = {{"dofs", m.nq()},
+                               {"contact_jacobian_simbody_residual_us", jacSimbody},
+                               {"contact_jacobian_newton_euler_residual_us", jacNewtonEuler},
                                {"simbody_realize_acceleration_us", bare},
                                {"flight_rhs_us", flight},
                                {"flight_over_simbody", flight / bare},
@@ -130,8 +150,10 @@ void addBenchDynamicsCommand(CLI::App& bench, const GlobalOptions& global) {
                                {"contact_over_simbody_constrained", contact / bareContact},
                                {"contact_point", c.name}};
         if (!o->json)
-          std::printf("%-16s %12.2f %12.2f %12.2f %14.2f %12.2f %12.2f\n", name.c_str(), bare,
-                      flight, flight / bare, bareContact, contact, contact / bareContact);
+          std::printf("%-16s %12.2f %12.2f %12.2f %14.2f %12.2f %12.2f %12.1f %12.1f %8.2f\n",
+                      name.c_str(), bare, flight, flight / bare, bareContact, contact,
+                      contact / bareContact, jacSimbody, jacNewtonEuler,
+                      jacNewtonEuler / jacSimbody);
       }
     }
     if (o->json) std::cout << out.dump(2) << "\n";

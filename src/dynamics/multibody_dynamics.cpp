@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "common/error.hpp"
+#include "dynamics/newton_euler.hpp"
 #include "model/model_description.hpp"
 #include "model/workspace.hpp"
 
@@ -68,6 +69,7 @@ void toEigen(const SimTK::Vector& in, Eigen::Ref<Eigen::VectorXd> out) {
 
 MultibodyDynamics::MultibodyDynamics(const Model& model)
     : ws_(model.createWorkspace()),
+      ne_(std::make_unique<NewtonEulerResidual>(model)),
       passiveAnkle_(model.passiveAnkle()),
       nq_(model.nq()),
       nact_(model.numActuated()),
@@ -338,16 +340,24 @@ void MultibodyDynamics::calcAccelerationJacobian(
   const double rel = central ? std::cbrt(std::numeric_limits<double>::epsilon())
                              : std::sqrt(std::numeric_limits<double>::epsilon());
   Eigen::VectorXd q = q0, qd = qd0, r1p(n), r2p(m), r1m(n), r2m(m);
+  auto residual = [&](Eigen::VectorXd& r1, Eigen::VectorXd& r2) {
+    if (jacobianResidual_ == JacobianResidual::Simbody) {
+      kktResidual(c, q, qd, tau, qdd0, lambda, r1, r2);
+      return;
+    }
+    calcGeneralizedForce(q, qd, tau, s_->force);
+    ne_->evaluate(c, q, qd, qdd0, s_->force, lambda, r1, r2);
+  };
   // The residual at the base point vanishes up to round-off; forward differences use it.
   Eigen::VectorXd r10(n), r20(m);
-  if (!central) kktResidual(c, q0, qd0, tau, qdd0, lambda, r10, r20);
+  if (!central) residual(r10, r20);
   auto column = [&](Eigen::VectorXd& var, int j, auto out) {
     const double v = var[j], h = rel * std::max(1.0, std::abs(v));
     var[j] = v + h;
-    kktResidual(c, q, qd, tau, qdd0, lambda, r1p, r2p);
+    residual(r1p, r2p);
     if (central) {
       var[j] = v - h;
-      kktResidual(c, q, qd, tau, qdd0, lambda, r1m, r2m);
+      residual(r1m, r2m);
       solve((r1p - r1m) / (2 * h), (r2p - r2m) / (2 * h), out);
     } else {
       solve((r1p - r10) / h, (r2p - r20) / h, out);

@@ -19,6 +19,13 @@
 namespace longjump {
 
 class ModelWorkspace;
+class NewtonEulerResidual;
+
+/// Whose KKT residual the finite-difference acceleration Jacobian differentiates: the
+/// project's own recursive Newton-Euler pass (the default; src/dynamics/newton_euler.hpp) or
+/// Simbody's (realize, residual force, station Jacobian and bias), the reference the tests
+/// and `longjump bench dynamics` compare it with.
+enum class JacobianResidual { NewtonEuler, Simbody };
 
 /// A single rigid, non-sliding contact with the ground along `axes` (x, z in 2d+; x, y, z
 /// in 3d), of one of two shapes:
@@ -117,7 +124,8 @@ class MultibodyDynamics {
   /// residual of the KKT system (paper eq. modelingEoMContactLinear), linearised at the
   /// base point: with R = M qddot + N - f - G^T lambda and r = G qddot + Gdot qdot,
   /// [M -G^T; G 0] [d qddot; d lambda] = -[dR; dr]. One residual costs an O(n) recursive
-  /// Newton-Euler pass instead of a forward-dynamics solve, M^-1 and G come from the base
+  /// Newton-Euler pass (NewtonEulerResidual unless setJacobianResidual says Simbody)
+  /// instead of a forward-dynamics solve, M^-1 and G come from the base
   /// point, and the base translations (positions and velocities) get exact zero columns:
   /// accelerations are invariant under translating the body or moving it at constant
   /// velocity (uniform gravity, a ground-fixed contact direction). `central` selects
@@ -129,6 +137,8 @@ class MultibodyDynamics {
                                 Eigen::Ref<Eigen::VectorXd> qddot, Eigen::Ref<Eigen::MatrixXd> dq,
                                 Eigen::Ref<Eigen::MatrixXd> dqdot, Eigen::Ref<Eigen::MatrixXd> dtau,
                                 bool central = false);
+
+  void setJacobianResidual(JacobianResidual r) { jacobianResidual_ = r; }
 
   /// Inverse dynamics (recursive Newton-Euler): the generalized force that, with gravity,
   /// the passive RSP ankle and the external loads, produces qddot at (q, qdot):
@@ -199,6 +209,8 @@ class MultibodyDynamics {
                    Eigen::Ref<Eigen::VectorXd> r2);
 
   std::unique_ptr<ModelWorkspace> ws_;
+  std::unique_ptr<NewtonEulerResidual> ne_;
+  JacobianResidual jacobianResidual_ = JacobianResidual::NewtonEuler;
   std::optional<PassiveSpringDamper> passiveAnkle_;
   int nq_ = 0, nact_ = 0;
   int headSegment_ = -1;

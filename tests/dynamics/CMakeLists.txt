@@ -1,1 +1,1 @@
-longjump_add_test(test_dynamics SOURCES test_dynamics.cpp test_inverse_dynamics.cpp test_phase_sequence.cpp LIBS longjump_dynamics)
+longjump_add_test(test_dynamics SOURCES test_dynamics.cpp test_inverse_dynamics.cpp test_newton_euler.cpp test_phase_sequence.cpp LIBS longjump_dynamics)
