@@ -87,9 +87,9 @@ void addBenchDynamicsCommand(CLI::App& bench, const GlobalOptions& global) {
     nlohmann::json out;
     out["unit"] = "microseconds per call (median of 5 batches)";
     if (!o->json)
-      std::printf("%-16s %12s %12s %12s %14s %12s %12s %12s %12s %8s\n", "model", "simbody_acc",
-                  "flight", "flight/simb", "simbody_cstr", "contact", "contact/simb", "jac_simb",
-                  "jac_ne", "ne/simb");
+      std::printf("%-16s %12s %12s %12s %14s %12s %12s %12s %12s %12s %12s %8s\n", "model",
+                  "simbody_acc", "flight", "flight/simb", "simbody_cstr", "contact", "contact/simb",
+                  "tree_flight", "tree_contact", "jac_simb", "jac_ne", "ne/simb");
     for (const char* subject : {"nonamputee", "amputee"}) {
       Subject s = loadSubject(resolveSubjectFile(subject, global.root));
       for (Variant v : {Variant::TwoDPlus, Variant::ThreeD}) {
@@ -123,6 +123,20 @@ void addBenchDynamicsCommand(CLI::App& bench, const GlobalOptions& global) {
                                           qdd, lambda);
             },
             o->minSeconds_s);
+        // The same right-hand sides by the project's own tree dynamics (the phases' path).
+        Eigen::VectorXd noLambda(0);
+        const double treeFlight = microsecondsPerCall(
+            [&](long i) {
+              dyn.calcAcceleration(nullptr, st.q[i % count], st.qd[i % count], st.tau[i % count],
+                                   qdd, noLambda);
+            },
+            o->minSeconds_s);
+        const double treeContact = microsecondsPerCall(
+            [&](long i) {
+              dyn.calcAcceleration(&c, st.q[i % count], st.qd[i % count], st.tau[i % count], qdd,
+                                   lambda);
+            },
+            o->minSeconds_s);
         // The contact's acceleration Jacobian (q, qdot, tau columns: once per integrator
         // step of the sensitivities), by differences of either KKT residual.
         Eigen::MatrixXd dq(m.nq(), m.nq()), dqd(m.nq(), m.nq()), dtau(m.nq(), m.numActuated());
@@ -140,6 +154,8 @@ void addBenchDynamicsCommand(CLI::App& bench, const GlobalOptions& global) {
         const double jacNewtonEuler = jacobianTime(JacobianResidual::NewtonEuler);
         const std::string name = m.name();
         out["models"][name] = {{"dofs", m.nq()},
+                               {"tree_flight_rhs_us", treeFlight},
+                               {"tree_contact_rhs_us", treeContact},
                                {"contact_jacobian_simbody_residual_us", jacSimbody},
                                {"contact_jacobian_newton_euler_residual_us", jacNewtonEuler},
                                {"simbody_realize_acceleration_us", bare},
@@ -150,10 +166,11 @@ void addBenchDynamicsCommand(CLI::App& bench, const GlobalOptions& global) {
                                {"contact_over_simbody_constrained", contact / bareContact},
                                {"contact_point", c.name}};
         if (!o->json)
-          std::printf("%-16s %12.2f %12.2f %12.2f %14.2f %12.2f %12.2f %12.1f %12.1f %8.2f\n",
-                      name.c_str(), bare, flight, flight / bare, bareContact, contact,
-                      contact / bareContact, jacSimbody, jacNewtonEuler,
-                      jacNewtonEuler / jacSimbody);
+          std::printf(
+              "%-16s %12.2f %12.2f %12.2f %14.2f %12.2f %12.2f %12.2f %12.2f %12.1f %12.1f %8.2f\n",
+              name.c_str(), bare, flight, flight / bare, bareContact, contact,
+              contact / bareContact, treeFlight, treeContact, jacSimbody, jacNewtonEuler,
+              jacNewtonEuler / jacSimbody);
       }
     }
     if (o->json) std::cout << out.dump(2) << "\n";

@@ -42,6 +42,10 @@ std::string ContactPoint::whyItCannotRoll(const Model& model, const std::string&
 }
 
 struct MultibodyDynamics::Scratch {
+  Eigen::MatrixXd M;  // n x n, the tree dynamics' mass matrix
+  Eigen::LLT<Eigen::MatrixXd> llt;
+  Eigen::VectorXd zero, r1;  // n
+  Eigen::VectorXd r2;        // 3
   SimTK::Vector mobilityForce, udot, v, minvV;
   SimTK::Vector_<SimTK::SpatialVec> A_GB;
   SimTK::Matrix JS;
@@ -83,6 +87,11 @@ MultibodyDynamics::MultibodyDynamics(const Model& model)
   s_->G.resize(3, nq_);
   s_->bias.resize(3);
   s_->MinvGT.resize(nq_, 3);
+  s_->M.resize(nq_, nq_);
+  s_->llt = Eigen::LLT<Eigen::MatrixXd>(nq_);
+  s_->zero = Eigen::VectorXd::Zero(nq_);
+  s_->r1.resize(nq_);
+  s_->r2.resize(3);
   for (const auto& d : model.dofs()) translational_.push_back(d.kind == DofKind::Translational);
 }
 
@@ -207,6 +216,43 @@ void MultibodyDynamics::calcContactAcceleration(const ContactPoint& c,
   qddot.noalias() += MinvGT * lambda;
 }
 
+void MultibodyDynamics::calcAcceleration(const ContactPoint* c,
+                                         const Eigen::Ref<const Eigen::VectorXd>& q,
+                                         const Eigen::Ref<const Eigen::VectorXd>& qdot,
+                                         const Eigen::Ref<const Eigen::VectorXd>& tau,
+                                         Eigen::Ref<Eigen::VectorXd> qddot,
+                                         Eigen::Ref<Eigen::VectorXd> lambda) {
+  checkSize("q", nq_, q.size());
+  checkSize("qdot", nq_, qdot.size());
+  checkSize("qddot", nq_, qddot.size());
+  const int m = c ? c->size() : 0;
+  checkSize("lambda", m, lambda.size());
+  calcGeneralizedForce(q, qdot, tau, s_->force);
+  // r1 = N(q, qdot) + gravity - f and r2 = Gdot qdot: the residuals at qddot = 0, lambda = 0.
+  auto r2 = s_->r2.head(m);
+  ne_->evaluate(c, q, qdot, s_->zero, s_->force, lambda.setZero(), s_->r1, r2);
+  ne_->massMatrix(q, s_->M);
+  s_->llt.compute(s_->M);
+  if (s_->llt.info() != Eigen::Success)
+    throw NumericalError("mass matrix of " + model().name() + " is not positive definite");
+  qddot = s_->llt.solve(-s_->r1);
+  if (!c) return;
+  auto G = s_->G.topRows(m);
+  ne_->contactRows(*c, q, G);
+  auto MinvGT = s_->MinvGT.leftCols(m);
+  MinvGT = s_->llt.solve(G.transpose());
+  // Schur complement of the KKT system, as calcContactAcceleration.
+  SmallMatrix S(m, m);
+  S.noalias() = G * MinvGT;
+  Eigen::LDLT<SmallMatrix> ldlt(S);
+  if (ldlt.info() != Eigen::Success)
+    throw NumericalError("contact KKT system of " + c->name + " is singular");
+  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+  rhs.head(m) = -(G * qddot + r2);
+  lambda = ldlt.solve(rhs.head(m));
+  qddot.noalias() += MinvGT * lambda;
+}
+
 void MultibodyDynamics::calcTorqueJacobian(const ContactPoint* c,
                                            const Eigen::Ref<const Eigen::VectorXd>& q,
                                            Eigen::Ref<Eigen::MatrixXd> dqddot,
@@ -311,22 +357,38 @@ void MultibodyDynamics::calcAccelerationJacobian(
                   "acceleration Jacobian size");
   // Base point: qddot, lambda, and (in calcTorqueJacobian) M^-1, G, G M^-1 G^T.
   Eigen::VectorXd lambda = Eigen::VectorXd::Zero(m);
-  if (c)
-    calcContactAcceleration(*c, q0, qd0, tau, qddot, lambda);
-  else
-    calcFlightAcceleration(q0, qd0, tau, qddot);
-  const Eigen::VectorXd qdd0 = qddot;
-  Eigen::MatrixXd dl;
-  calcTorqueJacobian(c, q0, dtau, c ? &dl : nullptr);
-  const Eigen::MatrixXd& Minv = s_->Minv_e;
   Eigen::MatrixXd G, MinvGT;
   Eigen::LDLT<Eigen::MatrixXd> S;
+  const Eigen::MatrixXd& Minv = s_->Minv_e;
+  if (jacobianResidual_ == JacobianResidual::Simbody) {
+    if (c)
+      calcContactAcceleration(*c, q0, qd0, tau, qddot, lambda);
+    else
+      calcFlightAcceleration(q0, qd0, tau, qddot);
+    Eigen::MatrixXd dl;
+    calcTorqueJacobian(c, q0, dtau, c ? &dl : nullptr);
+    if (c) {
+      contactJacobian(*c);  // at the base point (calcTorqueJacobian left q there)
+      G = s_->G.topRows(m);
+    }
+  } else {
+    // The tree dynamics' base point leaves M's Cholesky factor and G in the scratch.
+    calcAcceleration(c, q0, qd0, tau, qddot, lambda);
+    s_->Minv_e = s_->llt.solve(Eigen::MatrixXd::Identity(n, n));
+    const auto& act = model().actuatedDofs();
+    for (int k = 0; k < nact_; ++k) dtau.col(k) = s_->Minv_e.col(act[k]);
+    if (c) G = s_->G.topRows(m);
+  }
   if (c) {
-    contactJacobian(*c);  // at the base point (calcTorqueJacobian left q there)
-    G = s_->G.topRows(m);
     MinvGT = Minv * G.transpose();
     S.compute(G * MinvGT);
+    if (jacobianResidual_ == JacobianResidual::NewtonEuler) {
+      // The torques' effect projected onto the contact (calcForceJacobian).
+      const Eigen::MatrixXd dl = -S.solve(G * dtau);
+      dtau.noalias() += MinvGT * dl;
+    }
   }
+  const Eigen::VectorXd qdd0 = qddot;
   // d qddot from the linearised KKT system: M dqdd - G^T dl = -r1, G dqdd = -r2.
   auto solve = [&](const Eigen::VectorXd& r1, const Eigen::VectorXd& r2, auto out) {
     Eigen::VectorXd minvR1 = Minv * r1;

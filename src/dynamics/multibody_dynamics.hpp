@@ -107,6 +107,17 @@ class MultibodyDynamics {
                                Eigen::Ref<Eigen::VectorXd> qddot,
                                Eigen::Ref<Eigen::VectorXd> lambda);
 
+  /// qddot, and with a contact its force lambda, as calcFlightAcceleration and
+  /// calcContactAcceleration give them, by the project's own tree dynamics (M(q) and the
+  /// residual of NewtonEulerResidual, a Cholesky factor of M, the contact's Schur complement):
+  /// no Simbody call, and the workspace's Simbody state is left as it was. The phase
+  /// right-hand sides and the acceleration Jacobian's base point use it (about a fifth of
+  /// Simbody's cost, `longjump bench dynamics`).
+  void calcAcceleration(const ContactPoint* contact, const Eigen::Ref<const Eigen::VectorXd>& q,
+                        const Eigen::Ref<const Eigen::VectorXd>& qdot,
+                        const Eigen::Ref<const Eigen::VectorXd>& tau,
+                        Eigen::Ref<Eigen::VectorXd> qddot, Eigen::Ref<Eigen::VectorXd> lambda);
+
   /// d qddot / d tau (nq x nact): M^-1 S in flight; the constraint-projected
   /// (M^-1 - M^-1 G^T (G M^-1 G^T)^-1 G M^-1) S in contact. Analytic: the torque enters
   /// linearly. Also d lambda / d tau when `dlambda` is non-null.

@@ -67,6 +67,17 @@ NewtonEulerResidual::NewtonEulerResidual(const Model& model) {
     b.inertia = s.inertia_kgm2;
   }
   axes_.assign(model.nq(), Eigen::Vector3d::Zero());
+  dofBody_.assign(model.nq(), -1);
+  dofPrismatic_.assign(model.nq(), false);
+  path_.resize(bodies_.size());
+  for (std::size_t i = 0; i < bodies_.size(); ++i) {
+    if (bodies_[i].parent >= 0) path_[i] = path_[bodies_[i].parent];
+    for (const ElementaryJoint& e : bodies_[i].joints) {
+      dofBody_[e.dof] = static_cast<int>(i);
+      dofPrismatic_[e.dof] = e.prismatic;
+      path_[i].push_back(e.dof);
+    }
+  }
   st_.resize(bodies_.size());
   gravity_ = Eigen::Vector3d(0, 0, -d.gravity_m_s2);
 }
@@ -103,7 +114,7 @@ void NewtonEulerResidual::evaluate(const ContactPoint* c,
                                    const Eigen::Ref<const Eigen::VectorXd>& f,
                                    const Eigen::Ref<const Eigen::VectorXd>& lambda,
                                    Eigen::Ref<Eigen::VectorXd> r1, Eigen::Ref<Eigen::VectorXd> r2) {
-  if (!positionsValid_ || q != qCached_) positions(q);
+  ensurePositions(q);
   const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
   // Outward: velocities and accelerations of the body origins.
   for (std::size_t i = 0; i < bodies_.size(); ++i) {
@@ -170,6 +181,60 @@ void NewtonEulerResidual::evaluate(const ContactPoint* c,
       p.f += s.f;
       p.n += s.n + s.d.cross(s.f);
     }
+  }
+}
+
+void NewtonEulerResidual::jacobianColumn(int dof, const Eigen::Vector3d& x, Eigen::Vector3d& w,
+                                         Eigen::Vector3d& v) const {
+  const Eigen::Vector3d& ax = axes_[dof];
+  if (dofPrismatic_[dof]) {
+    w.setZero();
+    v = ax;
+  } else {
+    // Every rotation of a mobilizer turns about its body's origin (translations come first).
+    w = ax;
+    v = ax.cross(x - st_[dofBody_[dof]].o);
+  }
+}
+
+void NewtonEulerResidual::massMatrix(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                     Eigen::Ref<Eigen::MatrixXd> M) {
+  ensurePositions(q);
+  M.setZero();
+  Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 64> Jw, Jv;
+  for (std::size_t i = 0; i < bodies_.size(); ++i) {
+    const std::vector<int>& path = path_[i];
+    const int k = static_cast<int>(path.size());
+    if (k == 0 || bodies_[i].mass == 0) continue;
+    Jw.resize(3, k);
+    Jv.resize(3, k);
+    const Eigen::Vector3d com = st_[i].o + st_[i].comOffset;
+    for (int c = 0; c < k; ++c) {
+      Eigen::Vector3d w, v;
+      jacobianColumn(path[c], com, w, v);
+      Jw.col(c) = w;
+      Jv.col(c) = v;
+    }
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 64, 64> block(k, k);
+    block.noalias() = bodies_[i].mass * Jv.transpose() * Jv;
+    block.noalias() += Jw.transpose() * (st_[i].inertiaWorld * Jw);
+    for (int a = 0; a < k; ++a)
+      for (int b = 0; b < k; ++b) M(path[a], path[b]) += block(a, b);
+  }
+}
+
+void NewtonEulerResidual::contactRows(const ContactPoint& c,
+                                      const Eigen::Ref<const Eigen::VectorXd>& q,
+                                      Eigen::Ref<Eigen::MatrixXd> G) {
+  ensurePositions(q);
+  G.setZero();
+  const BodyState& s = st_[c.segment];
+  const Eigen::Vector3d x = s.o + s.R * (c.rolls() ? c.centre : c.local);
+  for (int dof : path_[c.segment]) {
+    Eigen::Vector3d w, v;
+    jacobianColumn(dof, x, w, v);
+    if (c.rolls()) v += c.rollRadius_m * Eigen::Vector3d(-w.y(), w.x(), 0);
+    for (int r = 0; r < c.size(); ++r) G(r, dof) = v[c.axes[r]];
   }
 }
 

@@ -41,6 +41,14 @@ class NewtonEulerResidual {
                 const Eigen::Ref<const Eigen::VectorXd>& lambda, Eigen::Ref<Eigen::VectorXd> r1,
                 Eigen::Ref<Eigen::VectorXd> r2);
 
+  /// The joint-space mass matrix M(q) (nq x nq), as sum over bodies of J^T diag(m, I) J
+  /// with each body's Jacobian of its centre of mass and angular velocity.
+  void massMatrix(const Eigen::Ref<const Eigen::VectorXd>& q, Eigen::Ref<Eigen::MatrixXd> M);
+  /// The contact's rows G (m x nq) of the KKT system: the point's (rolling: the centre's
+  /// plus R e_z x the angular) velocity Jacobian along its axes.
+  void contactRows(const ContactPoint& contact, const Eigen::Ref<const Eigen::VectorXd>& q,
+                   Eigen::Ref<Eigen::MatrixXd> G);
+
  private:
   struct ElementaryJoint {
     bool prismatic = false;
@@ -66,9 +74,18 @@ class NewtonEulerResidual {
   };
 
   void positions(const Eigen::Ref<const Eigen::VectorXd>& q);
+  void ensurePositions(const Eigen::Ref<const Eigen::VectorXd>& q) {
+    if (!positionsValid_ || q != qCached_) positions(q);
+  }
+  /// Column k of the velocity Jacobian of a point at world position x: angular and linear.
+  void jacobianColumn(int dof, const Eigen::Vector3d& x, Eigen::Vector3d& angular,
+                      Eigen::Vector3d& linear) const;
 
   std::vector<Body> bodies_;
   std::vector<Eigen::Vector3d> axes_;  ///< world axis per dof (positions)
+  std::vector<int> dofBody_;           ///< the body whose joint each dof belongs to
+  std::vector<bool> dofPrismatic_;
+  std::vector<std::vector<int>> path_;  ///< per body, the dofs from the root down to it
   std::vector<BodyState> st_;
   Eigen::VectorXd qCached_;
   bool positionsValid_ = false;

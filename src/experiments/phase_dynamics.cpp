@@ -98,12 +98,8 @@ void LongJumpPhaseDynamics::calcRhs(ocp::Workspace& wsBase, double, ocp::VectorI
   applyParameters(ws.dyn, p);
   const StateLayout& L = layout_;
   const auto q = L.q(x), qd = L.qdot(x), tau = L.tau(x);
-  if (contact_) {
-    auto lambda = ws.lambda.head(contact_->size());
-    ws.dyn.calcContactAcceleration(*contact_, q, qd, tau, ws.qdd, lambda);
-  } else {
-    ws.dyn.calcFlightAcceleration(q, qd, tau, ws.qdd);
-  }
+  auto lambda = ws.lambda.head(contact_ ? contact_->size() : 0);
+  ws.dyn.calcAcceleration(contact_ ? &*contact_ : nullptr, q, qd, tau, ws.qdd, lambda);
   L.q(xdot) = qd;
   L.qdot(xdot) = ws.qdd;
   L.tau(xdot) = u;
@@ -114,8 +110,8 @@ void LongJumpPhaseDynamics::calcContactForce(ocp::Workspace& wsBase, ocp::Vector
   if (!contact_) return;
   auto& ws = phaseWorkspace(wsBase);
   applyParameters(ws.dyn, p);
-  ws.dyn.calcContactAcceleration(*contact_, layout_.q(x), layout_.qdot(x), layout_.tau(x), ws.qdd,
-                                 lambda);
+  ws.dyn.calcAcceleration(&*contact_, layout_.q(x), layout_.qdot(x), layout_.tau(x), ws.qdd,
+                          lambda);
 }
 
 void LongJumpPhaseDynamics::calcContactForceJacobian(ocp::Workspace& wsBase, ocp::VectorIn x,
@@ -127,13 +123,13 @@ void LongJumpPhaseDynamics::calcContactForceJacobian(ocp::Workspace& wsBase, ocp
   const int m = contact_->size(), n = L.nq();
   applyParameters(ws.dyn, p);
   Eigen::VectorXd base(m), plus(m);
-  ws.dyn.calcContactAcceleration(*contact_, L.q(x), L.qdot(x), L.tau(x), ws.qdd, base);
+  ws.dyn.calcAcceleration(&*contact_, L.q(x), L.qdot(x), L.tau(x), ws.qdd, base);
   // q and qdot columns: forward differences, step relative to the coordinate's size.
   Eigen::VectorXd xp = x;
   for (int j = 0; j < 2 * n; ++j) {
     const double h = 1e-7 * std::max(1.0, std::abs(x[j]));
     xp[j] = x[j] + h;
-    ws.dyn.calcContactAcceleration(*contact_, L.q(xp), L.qdot(xp), L.tau(xp), ws.qdd, plus);
+    ws.dyn.calcAcceleration(&*contact_, L.q(xp), L.qdot(xp), L.tau(xp), ws.qdd, plus);
     dx.col(j) = (plus - base) / h;
     xp[j] = x[j];
   }

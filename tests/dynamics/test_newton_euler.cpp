@@ -105,8 +105,8 @@ TEST_P(NewtonEuler, VanishesAtTheSolutionOfTheContactDynamics) {
   }
 }
 
-// The acceleration Jacobians from both residuals, by central differences (about 1e-10 of
-// error each), agree as closely as differences can show.
+// The acceleration Jacobians from both residuals (and base points), by central differences
+// (about 1e-10 of error each), agree as closely as differences can show.
 TEST_P(NewtonEuler, GivesTheAccelerationJacobianOfSimbodysResidual) {
   std::mt19937 rng(24);
   const int n = m().nq(), na = m().numActuated();
@@ -117,14 +117,15 @@ TEST_P(NewtonEuler, GivesTheAccelerationJacobianOfSimbodysResidual) {
     const Eigen::VectorXd q = randomQ(m(), rng), qd = randomVector(n, 3.0, rng),
                           tau = randomVector(na, 80.0, rng);
     Eigen::VectorXd qdd(n);
-    Eigen::MatrixXd dq[2], dqd[2], dtau(n, na);
+    Eigen::MatrixXd dq[2], dqd[2], dtau[2];
     for (int engine = 0; engine < 2; ++engine) {
       MultibodyDynamics dyn(m());
       dyn.setJacobianResidual(engine == 0 ? JacobianResidual::NewtonEuler
                                           : JacobianResidual::Simbody);
       dq[engine].resize(n, n);
       dqd[engine].resize(n, n);
-      dyn.calcAccelerationJacobian(c, q, qd, tau, qdd, dq[engine], dqd[engine], dtau, true);
+      dtau[engine].resize(n, na);
+      dyn.calcAccelerationJacobian(c, q, qd, tau, qdd, dq[engine], dqd[engine], dtau[engine], true);
     }
     const std::string what = c ? c->name + (c->rolls() ? " (rolling)" : "") : "flight";
     EXPECT_LT((dq[0] - dq[1]).lpNorm<Eigen::Infinity>(),
@@ -133,9 +134,56 @@ TEST_P(NewtonEuler, GivesTheAccelerationJacobianOfSimbodysResidual) {
     EXPECT_LT((dqd[0] - dqd[1]).lpNorm<Eigen::Infinity>(),
               1e-6 * (1 + dqd[1].lpNorm<Eigen::Infinity>()))
         << what;
+    // Analytic in both: M^-1 S, projected onto the contact.
+    EXPECT_LT((dtau[0] - dtau[1]).lpNorm<Eigen::Infinity>(),
+              1e-10 * dtau[1].lpNorm<Eigen::Infinity>())
+        << what;
     EXPECT_GT(dq[1].lpNorm<Eigen::Infinity>(), 1.0) << what;  // not a trivial Jacobian
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(Models, NewtonEuler, ::testing::ValuesIn(kAllModels),
                          [](const auto& info) { return test::caseName(info.param); });
+
+// The tree dynamics' forward dynamics (its own M(q), Cholesky, Schur complement) against
+// Simbody's articulated-body solve and its contact KKT system.
+TEST_P(NewtonEuler, GivesSimbodysAccelerationsAndContactForces) {
+  MultibodyDynamics dyn(m());
+  std::mt19937 rng(25);
+  const int n = m().nq(), na = m().numActuated();
+  std::vector<const ContactPoint*> cases{nullptr};
+  const std::vector<ContactPoint> cs = contacts();
+  for (const ContactPoint& c : cs) cases.push_back(&c);
+  for (const ContactPoint* c : cases) {
+    const Eigen::VectorXd q = randomQ(m(), rng), qd = randomVector(n, 3.0, rng),
+                          tau = randomVector(na, 80.0, rng);
+    const int k = c ? c->size() : 0;
+    Eigen::VectorXd qdd(n), lambda(k), qddSimbody(n), lambdaSimbody(k);
+    dyn.calcAcceleration(c, q, qd, tau, qdd, lambda);
+    if (c)
+      dyn.calcContactAcceleration(*c, q, qd, tau, qddSimbody, lambdaSimbody);
+    else
+      dyn.calcFlightAcceleration(q, qd, tau, qddSimbody);
+    const std::string what = c ? c->name + (c->rolls() ? " (rolling)" : "") : "flight";
+    EXPECT_LT((qdd - qddSimbody).lpNorm<Eigen::Infinity>(),
+              1e-9 * (1 + qddSimbody.lpNorm<Eigen::Infinity>()))
+        << what;
+    if (c) {
+      EXPECT_LT((lambda - lambdaSimbody).lpNorm<Eigen::Infinity>(),
+                1e-9 * (1 + lambdaSimbody.lpNorm<Eigen::Infinity>()))
+          << what;
+    }
+  }
+}
+
+// Its mass matrix is Simbody's.
+TEST_P(NewtonEuler, GivesSimbodysMassMatrix) {
+  MultibodyDynamics dyn(m());
+  NewtonEulerResidual ne(m());
+  std::mt19937 rng(26);
+  const Eigen::VectorXd q = randomQ(m(), rng);
+  Eigen::MatrixXd M(m().nq(), m().nq());
+  ne.massMatrix(q, M);
+  const Eigen::MatrixXd expected = dyn.calcMassMatrix(q);
+  EXPECT_LT((M - expected).lpNorm<Eigen::Infinity>(), 1e-10 * expected.lpNorm<Eigen::Infinity>());
+}
