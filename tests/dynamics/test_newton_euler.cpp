@@ -29,6 +29,14 @@ class NewtonEuler : public ::testing::TestWithParam<test::ModelCase> {
     if (GetParam().subject == "amputee") c.push_back(ContactPoint::of(m(), "rsp_tip"));
     return c;
   }
+  /// nullptr (flight), then each of contacts(), kept alive by the fixture.
+  std::vector<const ContactPoint*> flightAndContacts() {
+    contacts_ = contacts();
+    std::vector<const ContactPoint*> cases{nullptr};
+    for (const ContactPoint& c : contacts_) cases.push_back(&c);
+    return cases;
+  }
+  std::vector<ContactPoint> contacts_;
   Eigen::Vector3d world(MultibodyDynamics& dyn, int segment, const Eigen::Vector3d& local) {
     const SimTK::Vec3 p = dyn.workspace().mobilizedBody(segment).findStationLocationInGround(
         dyn.workspace().state(), SimTK::Vec3(local.x(), local.y(), local.z()));
@@ -110,10 +118,7 @@ TEST_P(NewtonEuler, VanishesAtTheSolutionOfTheContactDynamics) {
 TEST_P(NewtonEuler, GivesTheAccelerationJacobianOfSimbodysResidual) {
   std::mt19937 rng(24);
   const int n = m().nq(), na = m().numActuated();
-  std::vector<const ContactPoint*> cases{nullptr};
-  const std::vector<ContactPoint> cs = contacts();
-  for (const ContactPoint& c : cs) cases.push_back(&c);
-  for (const ContactPoint* c : cases) {
+  for (const ContactPoint* c : flightAndContacts()) {
     const Eigen::VectorXd q = randomQ(m(), rng), qd = randomVector(n, 3.0, rng),
                           tau = randomVector(na, 80.0, rng);
     Eigen::VectorXd qdd(n);
@@ -151,10 +156,7 @@ TEST_P(NewtonEuler, GivesSimbodysAccelerationsAndContactForces) {
   MultibodyDynamics dyn(m());
   std::mt19937 rng(25);
   const int n = m().nq(), na = m().numActuated();
-  std::vector<const ContactPoint*> cases{nullptr};
-  const std::vector<ContactPoint> cs = contacts();
-  for (const ContactPoint& c : cs) cases.push_back(&c);
-  for (const ContactPoint* c : cases) {
+  for (const ContactPoint* c : flightAndContacts()) {
     const Eigen::VectorXd q = randomQ(m(), rng), qd = randomVector(n, 3.0, rng),
                           tau = randomVector(na, 80.0, rng);
     const int k = c ? c->size() : 0;
