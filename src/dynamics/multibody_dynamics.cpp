@@ -69,6 +69,41 @@ void toSimTK(const Eigen::Ref<const Eigen::VectorXd>& in, SimTK::Vector& out) {
 void toEigen(const SimTK::Vector& in, Eigen::Ref<Eigen::VectorXd> out) {
   for (int i = 0; i < out.size(); ++i) out[i] = in[i];
 }
+// The contact's Schur complement of the KKT system (at most 3 x 3):
+// (G M^-1 G^T) lambda = -(G qddot_free + Gdot qdot), then qddot = qddot_free + M^-1 G^T lambda.
+void solveContactSchur(const std::string& contact, const Eigen::Ref<const Eigen::MatrixXd>& G,
+                       const Eigen::Ref<const Eigen::MatrixXd>& MinvGT,
+                       const Eigen::Ref<const Eigen::VectorXd>& bias,
+                       Eigen::Ref<Eigen::VectorXd> qddot, Eigen::Ref<Eigen::VectorXd> lambda) {
+  const int m = static_cast<int>(G.rows());
+  SmallMatrix S(m, m);
+  S.noalias() = G * MinvGT;
+  Eigen::LDLT<SmallMatrix> ldlt(S);
+  if (ldlt.info() != Eigen::Success)
+    throw NumericalError("contact KKT system of " + contact + " is singular");
+  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+  rhs.head(m) = -(G * qddot + bias);
+  lambda = ldlt.solve(rhs.head(m));
+  qddot.noalias() += MinvGT * lambda;
+}
+
+// d qddot / d f for the generalized forces at `dofs`: the columns of M^-1, projected onto the
+// contact (G with m >= 0 rows) since lambda depends on f through -(G M^-1 G^T)^-1 G M^-1 f.
+void forceColumns(const Eigen::MatrixXd& Minv, const Eigen::Ref<const Eigen::MatrixXd>& G,
+                  const std::vector<int>& dofs, Eigen::Ref<Eigen::MatrixXd> dqddot,
+                  Eigen::MatrixXd* dlambda) {
+  const int nd = static_cast<int>(dofs.size());
+  for (int k = 0; k < nd; ++k) dqddot.col(k) = Minv.col(dofs[k]);
+  if (G.rows() == 0) {
+    if (dlambda) dlambda->resize(0, nd);
+    return;
+  }
+  Eigen::MatrixXd MinvGT = Minv * G.transpose();
+  Eigen::MatrixXd S = G * MinvGT;
+  Eigen::MatrixXd dl = -S.ldlt().solve(G * dqddot);
+  dqddot.noalias() += MinvGT * dl;
+  if (dlambda) *dlambda = dl;
+}
 }  // namespace
 
 MultibodyDynamics::MultibodyDynamics(const Model& model)
@@ -202,18 +237,8 @@ void MultibodyDynamics::calcContactAcceleration(const ContactPoint& c,
   calcFlightAcceleration(q, qdot, tau, qddot);  // unconstrained qddot_free
   contactJacobian(c);
   minvGTranspose(m);
-  // Schur complement of the KKT system: (G M^-1 G^T) lambda = -(G qddot_free + Gdot qdot).
-  auto G = s_->G.topRows(m);
-  auto MinvGT = s_->MinvGT.leftCols(m);
-  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
-  S.topLeftCorner(m, m).noalias() = G * MinvGT;
-  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
-  rhs.head(m) = -(G * qddot + s_->bias.head(m));
-  Eigen::LDLT<SmallMatrix> ldlt(SmallMatrix(S.topLeftCorner(m, m)));
-  if (ldlt.info() != Eigen::Success)
-    throw NumericalError("contact KKT system of " + c.name + " is singular");
-  lambda = ldlt.solve(rhs.head(m));
-  qddot.noalias() += MinvGT * lambda;
+  solveContactSchur(c.name, s_->G.topRows(m), s_->MinvGT.leftCols(m), s_->bias.head(m), qddot,
+                    lambda);
 }
 
 void MultibodyDynamics::calcAcceleration(const ContactPoint* c,
@@ -241,16 +266,7 @@ void MultibodyDynamics::calcAcceleration(const ContactPoint* c,
   ne_->contactRows(*c, q, G);
   auto MinvGT = s_->MinvGT.leftCols(m);
   MinvGT = s_->llt.solve(G.transpose());
-  // Schur complement of the KKT system, as calcContactAcceleration.
-  SmallMatrix S(m, m);
-  S.noalias() = G * MinvGT;
-  Eigen::LDLT<SmallMatrix> ldlt(S);
-  if (ldlt.info() != Eigen::Success)
-    throw NumericalError("contact KKT system of " + c->name + " is singular");
-  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
-  rhs.head(m) = -(G * qddot + r2);
-  lambda = ldlt.solve(rhs.head(m));
-  qddot.noalias() += MinvGT * lambda;
+  solveContactSchur(c->name, G, MinvGT, r2, qddot, lambda);
 }
 
 void MultibodyDynamics::calcTorqueJacobian(const ContactPoint* c,
@@ -274,20 +290,9 @@ void MultibodyDynamics::calcForceJacobian(const ContactPoint* c,
   s_->Minv_e.resize(nq_, nq_);
   for (int i = 0; i < nq_; ++i)
     for (int j = 0; j < nq_; ++j) s_->Minv_e(i, j) = s_->Minv(i, j);
-  for (int k = 0; k < nd; ++k) dqddot.col(k) = s_->Minv_e.col(dofs[k]);
-  if (!c) {
-    if (dlambda) dlambda->resize(0, nd);
-    return;
-  }
-  const int m = c->size();
-  contactGeometry(*c);  // G needs only positions; the bias is not used here
-  const auto G = s_->G.topRows(m);
-  Eigen::MatrixXd MinvGT = s_->Minv_e * G.transpose();
-  Eigen::MatrixXd S = G * MinvGT;
-  // lambda depends on f through -(G M^-1 G^T)^-1 G M^-1 f.
-  Eigen::MatrixXd dl = -S.ldlt().solve(G * dqddot);
-  dqddot.noalias() += MinvGT * dl;
-  if (dlambda) *dlambda = dl;
+  const int m = c ? c->size() : 0;
+  if (c) contactGeometry(*c);  // G needs only positions; the bias is not used here
+  forceColumns(s_->Minv_e, s_->G.topRows(m), dofs, dqddot, dlambda);
 }
 
 void MultibodyDynamics::kktResidual(const ContactPoint* c,
@@ -355,7 +360,8 @@ void MultibodyDynamics::calcAccelerationJacobian(
   const int n = nq_, m = c ? c->size() : 0;
   LONGJUMP_ASSERT(dq.rows() == n && dq.cols() == n && dqdot.rows() == n && dqdot.cols() == n,
                   "acceleration Jacobian size");
-  // Base point: qddot, lambda, and (in calcTorqueJacobian) M^-1, G, G M^-1 G^T.
+  // Base point: qddot, lambda, M^-1, G and the torque columns, from Simbody or from the tree
+  // dynamics.
   Eigen::VectorXd lambda = Eigen::VectorXd::Zero(m);
   Eigen::MatrixXd G, MinvGT;
   Eigen::LDLT<Eigen::MatrixXd> S;
@@ -374,19 +380,14 @@ void MultibodyDynamics::calcAccelerationJacobian(
   } else {
     // The tree dynamics' base point leaves M's Cholesky factor and G in the scratch.
     calcAcceleration(c, q0, qd0, tau, qddot, lambda);
-    s_->Minv_e = s_->llt.solve(Eigen::MatrixXd::Identity(n, n));
-    const auto& act = model().actuatedDofs();
-    for (int k = 0; k < nact_; ++k) dtau.col(k) = s_->Minv_e.col(act[k]);
+    s_->Minv_e.setIdentity(n, n);
+    s_->llt.solveInPlace(s_->Minv_e);
+    forceColumns(s_->Minv_e, s_->G.topRows(m), model().actuatedDofs(), dtau, nullptr);
     if (c) G = s_->G.topRows(m);
   }
   if (c) {
     MinvGT = Minv * G.transpose();
     S.compute(G * MinvGT);
-    if (jacobianResidual_ == JacobianResidual::NewtonEuler) {
-      // The torques' effect projected onto the contact (calcForceJacobian).
-      const Eigen::MatrixXd dl = -S.solve(G * dtau);
-      dtau.noalias() += MinvGT * dl;
-    }
   }
   const Eigen::VectorXd qdd0 = qddot;
   // d qddot from the linearised KKT system: M dqdd - G^T dl = -r1, G dqdd = -r2.

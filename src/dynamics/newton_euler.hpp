@@ -8,8 +8,9 @@
 // finite-difference acceleration Jacobian differentiates (MultibodyDynamics::
 // calcAccelerationJacobian). Simbody's own residual (realize, calcResidualForce..., the
 // station Jacobian and its bias) spends most of its time in its cache and stage machinery:
-// with this pass a contact's acceleration Jacobian takes a fifth to a quarter of the time
-// (`longjump bench dynamics`, BENCHMARKS.md "Dynamics").
+// with this pass (and the tree dynamics' base point, MultibodyDynamics::calcAcceleration) a
+// contact's acceleration Jacobian takes about a tenth of the time (`longjump bench dynamics`,
+// BENCHMARKS.md "The tree dynamics").
 //
 // Every mobilizer of the model (src/model/workspace.cpp) is a chain of elementary joints
 // about or along the axes of its frame F: Pin (rz), Universal (rx, ry), Gimbal (rx, ry, rz),
